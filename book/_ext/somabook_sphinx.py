@@ -14,6 +14,7 @@ group. Two small hooks make Sphinx read them the same way, without hiding real f
   it. A name that matches nothing stays unresolved, and the strict build (``-n -W``)
   fails on it, as it should.
 * ``|word|`` in a docstring is text, not a reST substitution (none are defined).
+* the pages' kernels are started with transport encryption (``_encrypted_kernels``).
 
 * the numeric functions' numpydoc sections (``Parameters`` / ``Returns`` underlined
   with dashes) are turned into field lists by napoleon's parser -- for functions only,
@@ -136,7 +137,23 @@ def _numpydoc_sections(app, what, name, obj, options, lines) -> None:
     lines[:] = NumpyDocstring(lines, config, what=what, name=name, obj=obj).lines()
 
 
+def _encrypted_kernels() -> None:
+    """The kernels that run the pages talk to the build over CurveZMQ, not plain TCP.
+
+    myst-nb starts each page's kernel through nbclient without any traitlets config, so
+    jupyter_client's ``KernelManager.transport_encryption`` keeps its default,
+    ``"disabled"``, and every kernel logs "Kernel is running over TCP without
+    encryption". ``"auto"`` provisions keys whenever the kernelspec declares ``curve``
+    (ipykernel's does); without CurveZMQ in pyzmq nothing changes."""
+    import zmq
+    from jupyter_client.manager import KernelManager
+
+    if zmq.has("curve"):
+        KernelManager.transport_encryption.default_value = "auto"
+
+
 def setup(app):
+    _encrypted_kernels()
     app.connect("missing-reference", _resolve)
     app.connect("autodoc-process-docstring", _plain_bars)
     app.connect("autodoc-process-docstring", _numpydoc_sections)

@@ -454,6 +454,32 @@ class Course:
                            failed_tests=failed)
 
 
+@contextlib.contextmanager
+def _one_engine() -> Iterator[None]:
+    """Every nbgrader ``Gradebook`` opened in here shares one SQLAlchemy engine per
+    database URL. nbgrader makes a new engine for each ``Gradebook`` (about ten for
+    one recorded submission), and SQLAlchemy keeps its cache of compiled statements per
+    engine: compiling the same queries again was a third of the writer's time."""
+    from nbgrader import api
+
+    create = api.create_engine
+    made: dict = {}
+
+    def shared(url, **kwargs):
+        key = (str(url), tuple(sorted(kwargs.items())))
+        if key not in made:
+            made[key] = create(url, **kwargs)
+        return made[key]  # Gradebook.close() disposes only its pooled connections
+
+    api.create_engine = shared
+    try:
+        yield
+    finally:
+        api.create_engine = create
+        for engine in made.values():
+            engine.dispose()
+
+
 def _as_class(step):
     if isinstance(step, str):
         from traitlets.utils.importstring import import_item
@@ -685,16 +711,17 @@ def grade_class(course_dir: str | os.PathLike, assignment: str, *, workers: int 
                                                          f"{secrets.token_hex(4)}", pure=False)
                         by_key[fut.key] = sub
                         futures.append(fut)
-                    for fut in as_completed(futures):
-                        sub = by_key[fut.key]
-                        with _HoldSignals() as hold:  # a signal waits for this write to end
-                            outcome = _finish(course, sub, fut, KilledWorker)
-                        outcomes[sub.student] = outcome
-                        done += 1
-                        if progress:
-                            progress(done, len(subs), outcome)
-                        if hold.caught is not None:
-                            raise KeyboardInterrupt
+                    with _one_engine():
+                        for fut in as_completed(futures):
+                            sub = by_key[fut.key]
+                            with _HoldSignals() as hold:  # a signal waits for this write to end
+                                outcome = _finish(course, sub, fut, KilledWorker)
+                            outcomes[sub.student] = outcome
+                            done += 1
+                            if progress:
+                                progress(done, len(subs), outcome)
+                            if hold.caught is not None:
+                                raise KeyboardInterrupt
                 except KeyboardInterrupt:
                     interrupted = True
                     with contextlib.suppress(Exception):

@@ -105,6 +105,10 @@ def problem(bwrap: str = "bwrap") -> str | None:
         why = proc.stderr.strip().splitlines()[-1:] or [f"exit code {proc.returncode}"]
         return f"bubblewrap could not create its namespaces ({why[0]}); user namespaces " \
                "may be disabled"
+    try:  # found once per process, here rather than in the first graded question
+        _shared_libraries(os.path.realpath(sys.executable), str(Path(numpy.__file__).parent))
+    except OSError as exc:
+        return f"the shared libraries to bind could not be listed (ldd: {exc})"
     return None
 
 

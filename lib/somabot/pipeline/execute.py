@@ -64,18 +64,20 @@ def vertical_axis(pose: int) -> int:
 
 
 def tray_scene(ap: AssemblyPlan | None = None) -> Scene:
-    """The seven pieces in their tray slots, and the pedestal. With a plan, each piece's
-    cubes keep full height along the axis that will stand vertical in the assembly."""
+    """The seven pieces in their tray slots, and the pedestal. With a plan, each piece
+    lies in the tray pose the plan chose for it (without one, in its reference pose) and
+    its cubes keep full height along the axis that will stand vertical in the assembly."""
     parts = []
     for p in PIECE_LETTERS:
         up = vertical_axis(ap.orientations[p]) if ap is not None else None
-        cells = posed(sorted(PIECES[p]), workspace.TRAY_ORIENTATION)
+        pose = ap.routes[p].initial if ap is not None else workspace.TRAY_ORIENTATION
+        cells = posed(sorted(PIECES[p]), pose)
         origin = workspace.tray_place(p, cells).origin
         parts.append(
             Part(
                 p,
-                tuple(float(v) for v in marked_position(p, workspace.TRAY_ORIENTATION, origin)),
-                tuple(quaternion(orientation(workspace.TRAY_ORIENTATION).matrix)),
+                tuple(float(v) for v in marked_position(p, pose, origin)),
+                tuple(quaternion(orientation(pose).matrix)),
                 tuple(sorted(PIECES[p])),
                 marked_cell(p),
                 color=COLOURS[p],

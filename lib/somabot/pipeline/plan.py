@@ -27,7 +27,7 @@ import numpy as np
 
 from somabot.assembly import exact_cover, robot_plans
 from somabot.assembly.figures import Figure, Plan, labelled_parts, soma_plan_faults
-from somabot.assembly.grasp import max_run_length, scan_plan
+from somabot.assembly.grasp import max_run_length, scan_grasp, scan_plan
 from somabot.assembly.order import hanging_parts, on_top_of_graph, terminal_vertex_sequence
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES
 from somabot.errors import PlanError
@@ -38,19 +38,62 @@ from somabot.pipeline.reorient import (
     PartRoute,
     is_supported,
     orientation_of,
-    plan_route,
+    route_options,
+    turned_run,
 )
 from somabot.rotation.objects import normalize
 from somabot.rotation.routes import DEFAULT_COST, CostModel
 
 
 @cache
-def _route(piece: str, target_pose: int, cost: CostModel, max_len: int) -> PartRoute | None:
-    try:
-        return plan_route(piece, PIECES[piece], workspace.TRAY_ORIENTATION, target_pose, cost,
-                          max_len)
-    except PlanError:
-        return None
+def _options(piece: str, target_pose: int, cost: CostModel,
+             max_len: int) -> tuple[PartRoute, ...]:
+    """Every route of a piece from the tray into a pose, best first (route_options)."""
+    return route_options(piece, PIECES[piece], target_pose, cost, max_len,
+                         reference=workspace.TRAY_ORIENTATION)
+
+
+@cache
+def _turned_run(piece: str, step) -> tuple[tuple, str]:
+    return turned_run(PIECES[piece], step)
+
+
+def _turn_fits(piece: str, route: PartRoute, cells, candidates: set) -> bool:
+    """Whether the last turn's grasp, followed into the assembly, is one that grasp
+    scanning admits there (``candidates``: (axis, squares) of the scan)."""
+    run, axis = _turned_run(piece, route.last_turn)
+    mins = np.min(np.array(sorted(cells)), axis=0)
+    top = max(c[2] for c in cells)
+    placed = [tuple(int(v) for v in np.array(c) + mins) for c in run]
+    return (all(c[2] == top for c in placed)
+            and (axis, tuple(sorted((c[0], c[1]) for c in placed))) in candidates)
+
+
+def choose_routes(solution: dict, sequence, cost: CostModel = DEFAULT_COST, *,
+                  unit: float = UNIT_MM, spread: float = SPREAD_MM
+                  ) -> dict[str, PartRoute | None]:
+    """Each part's route from the tray, placed in ``sequence``: the first of its
+    options (:func:`somabot.pipeline.reorient.route_options`) that works there -- a
+    last turn only where grasp scanning, with the parts placed before, admits its grasp.
+    ``None`` for a part that no route brings into its place."""
+    max_len = max_run_length(unit, spread)
+    placed: set = set()
+    chosen: dict[str, PartRoute | None] = {}
+    for p in sequence:
+        cells = solution[p]
+        candidates = None
+        chosen[p] = None
+        for route in _options(p, _pose_of_cells(p, frozenset(cells)), cost, max_len):
+            if route.last_turn is not None:
+                if candidates is None:
+                    scan = scan_grasp(cells, placed, part=p, unit=unit, spread=spread)
+                    candidates = {(c.axis, tuple(sorted(c.cells))) for c in scan.candidates}
+                if not _turn_fits(p, route, cells, candidates):
+                    continue
+            chosen[p] = route
+            break
+        placed |= set(cells)
+    return chosen
 
 
 @dataclass(frozen=True)
@@ -107,9 +150,15 @@ def _pose_of_cells(piece: str, cells: frozenset) -> int:
     return _pose(piece, cells)
 
 
-def _reachable(solution: dict, cost: CostModel, max_len: int) -> bool:
-    return all(_route(p, _pose_of_cells(p, solution[p]), cost, max_len) is not None
-               for p in PIECE_LETTERS)
+def _reachable(solution: dict, sequence, cost: CostModel, unit: float, spread: float) -> bool:
+    max_len = max_run_length(unit, spread)
+    firsts = [_options(p, _pose_of_cells(p, solution[p]), cost, max_len) for p in PIECE_LETTERS]
+    if not all(firsts):
+        return False
+    if all(o[0].last_turn is None for o in firsts):
+        return True  # no grasp to check in the assembly
+    routes = choose_routes(solution, sequence, cost, unit=unit, spread=spread)
+    return all(r is not None for r in routes.values())
 
 
 def solution_verdicts(figure: Figure, cost: CostModel = DEFAULT_COST, *,
@@ -125,33 +174,40 @@ def solution_verdicts(figure: Figure, cost: CostModel = DEFAULT_COST, *,
     up (rotations about the vertical, reflections in vertical planes), so they are
     judged once per class of such symmetric solutions; reachability depends on each
     part's pose and is judged per solution (from cached routes per piece and pose).
-    Returns ``(problem, {label string: verdict}, unique)``."""
-    max_len = max_run_length(unit, spread)
+    A part whose pose cannot stand alone is reachable only by a last turn into the
+    assembly, whose grasp is checked there, in the class's robot sequence.
+    Returns ``(problem, {label string: verdict}, unique, {label string: sequence})``,
+    the last for the buildable solutions."""
+    max_run_length(unit, spread)  # bad unit or spread: a clear error before the search
     problem = exact_cover.SomaProblem(figure)
     everything, unique = problem.solution_set()
     labels = sorted(everything)
     verdicts: dict[bytes, str] = {}
+    orders: dict[bytes, list] = {}  # label -> the robot sequence it was judged buildable in
     if not labels:
-        return problem, verdicts, unique
+        return problem, verdicts, unique, orders
     rows = np.frombuffer(b"".join(labels), dtype=np.uint8).reshape(len(labels), problem.n)
     up = robot_plans.up_preserving_symmetries(problem)
     canonical = np.sort(problem.symmetry_images(rows)[up], axis=0)[0].tolist()
-    assemblable: dict[bytes, bool] = {}  # per class
+    # per class: a robot sequence (the symmetries keep it one for every member) or None
+    sequences: dict[bytes, list | None] = {}
     stands: dict[bytes, bool] = {}  # per class, judged only when it matters
     for label, canon in zip(labels, canonical, strict=True):
-        if canon not in assemblable:
+        if canon not in sequences:
             rep = problem.decode_labels(canon)
-            assemblable[canon] = robot_plans.robot_sequence(rep, unit=unit,
-                                                            spread=spread) is not None
-        if not assemblable[canon]:
+            sequences[canon] = robot_plans.robot_sequence(rep, unit=unit, spread=spread)
+        if sequences[canon] is None:
             verdicts[label] = NOT_ASSEMBLABLE
-        elif not _reachable(problem.decode_labels(label), cost, max_len):
+        elif not _reachable(problem.decode_labels(label), sequences[canon], cost, unit,
+                            spread):
             verdicts[label] = UNREACHABLE
         else:
             if canon not in stands:
                 stands[canon] = _stands(problem.decode_labels(canon))
             verdicts[label] = BUILDABLE if stands[canon] else TIPS
-    return problem, verdicts, unique
+            if stands[canon]:
+                orders[label] = sequences[canon]
+    return problem, verdicts, unique, orders
 
 
 def _label(problem, solution: dict) -> bytes:
@@ -173,7 +229,8 @@ def plan_assembly(figure: Figure, cost: CostModel = DEFAULT_COST, *,
     ``unit`` and ``spread`` (mm) set which runs of cubes the gripper can close across;
     the workcell's are 20 and 75. Raises :class:`PlanError` naming the reason when no
     solution is buildable."""
-    problem, verdicts, unique = solution_verdicts(figure, cost, unit=unit, spread=spread)
+    problem, verdicts, unique, orders = solution_verdicts(figure, cost, unit=unit,
+                                                          spread=spread)
     tally = {v: 0 for v in (BUILDABLE, NOT_ASSEMBLABLE, UNREACHABLE, TIPS)}
     for v in verdicts.values():
         tally[v] += 1
@@ -200,13 +257,10 @@ def plan_assembly(figure: Figure, cost: CostModel = DEFAULT_COST, *,
     # "First" is the plain search's order: walk it only up to the first buildable one.
     solution = next(s for s in problem.iter_plain()
                     if verdicts[_label(problem, s)] == BUILDABLE)
-    sequence = robot_plans.robot_sequence(solution, unit=unit, spread=spread)
-    if sequence is None:  # the symmetry argument of solution_verdicts fails
-        raise AssertionError(f"{figure.name}: a buildable solution has no robot sequence")
-    max_len = max_run_length(unit, spread)
-    routes = {p: _route(p, _pose_of_cells(p, solution[p]), cost, max_len) for p in PIECE_LETTERS}
+    sequence = orders[_label(problem, solution)]
+    routes = choose_routes(solution, sequence, cost, unit=unit, spread=spread)
     plan = Plan(figure.name, {p: solution[p] for p in PIECE_LETTERS})
-    report = robot_plans.plan_report(plan, sequence, unit=unit, spread=spread)
+    report = _report(plan, sequence, routes, unit, spread)
     poses = {p: _pose(p, solution[p]) for p in PIECE_LETTERS}
     return AssemblyPlan(figure.name, plan, tuple(sequence), poses, routes, report, counts)
 
@@ -249,21 +303,44 @@ def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT_M
     tipping = [p for p in PIECE_LETTERS if not is_supported(cells[p], everything - cells[p])]
     if tipping:
         faults.append(f"part(s) {' '.join(tipping)} would tip over their supports")
-    max_len = max_run_length(unit, spread)
-    routes = {p: _route(p, _pose(p, solution[p]), cost, max_len) for p in PIECE_LETTERS}
-    stuck = [p for p, r in routes.items() if r is None]
+    if sequence is not None:
+        routes = choose_routes(solution, sequence, cost, unit=unit, spread=spread)
+    else:  # no order to check a last turn's grasp in: judge what needs none
+        max_len = max_run_length(unit, spread)
+        routes = {p: next((r for r in _options(p, _pose(p, solution[p]), cost, max_len)
+                           if r.last_turn is None), None) for p in PIECE_LETTERS}
+    stuck = [p for p in PIECE_LETTERS if routes.get(p) is None]
     if stuck:
-        faults.append(f"part(s) {' '.join(stuck)} cannot be re-oriented from the tray into "
-                      "their pose through stable poses with grasps that fit")
+        faults.append(f"part(s) {' '.join(stuck)} cannot be brought from any tray pose into "
+                      "their pose: through stable poses with grasps that fit, and a last "
+                      "turn whose grasp grasp scanning admits in the assembly")
     if faults:
         raise PlanError(refuse + "; ".join(faults))
-    report = robot_plans.plan_report(plan, sequence, unit=unit, spread=spread)
+    report = _report(plan, sequence, routes, unit, spread)
     poses = {p: _pose(p, solution[p]) for p in PIECE_LETTERS}
     # The counts are of the one plan given, built as drawn (nothing was solved).
     counts = {"solutions": 1, "unique": 1, "assemblable_solutions": 1,
               "buildable_solutions": 1, "unit_mm": unit, "spread_mm": spread,
               "given_plan": True}
     return AssemblyPlan(plan.name, plan, tuple(sequence), poses, routes, report, counts)
+
+
+def _report(plan: Plan, sequence, routes: dict[str, PartRoute], unit: float,
+            spread: float) -> dict:
+    """The assembly unit's plan report, with the grasp of each part placed by a last
+    turn marked as the chosen one (the turn decides where the fingers are)."""
+    report = robot_plans.plan_report(plan, sequence, unit=unit, spread=spread)
+    for scan in report["grasps"]:
+        route = routes[scan["part"]]
+        if route.last_turn is None:
+            continue
+        cells = plan.parts[scan["part"]]
+        for k, cand in enumerate(scan["candidates"]):
+            if _turn_fits(scan["part"], route, cells,
+                          {(cand["axis"], tuple(sorted(tuple(c) for c in cand["cells"])))}):
+                scan["chosen"] = k
+                break
+    return report
 
 
 def _order_faults(plan: Plan, unit: float, spread: float) -> list[str]:

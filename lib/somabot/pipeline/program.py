@@ -28,9 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from somabot.assembly.pieces import PIECES
+from somabot.errors import PlanError
 from somabot.pipeline import workspace
 from somabot.pipeline.plan import AssemblyPlan
-from somabot.pipeline.reorient import posed, straight_runs
+from somabot.pipeline.reorient import Grip, posed, straight_runs, top_grips
 from somabot.robot import kinematics
 from somabot.robot.language import ProgramBuilder
 from somabot.robot.motions import (
@@ -46,6 +47,7 @@ from somabot.robot.motions import (
 )
 from somabot.robot.rotate import wrist_angles
 from somabot.rotation.gripper import code_manipulation
+from somabot.rotation.objects import normalize
 
 UNIT = workspace.UNIT
 #: Extra height (mm) above everything for carrying a part.
@@ -164,34 +166,42 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
     for k, part in enumerate(ap.sequence, start=1):
         ref = sorted(PIECES[part])
         route = ap.routes[part]
-        tray_cells = posed(ref, workspace.TRAY_ORIENTATION)
-        here = workspace.tray_place(part, tray_cells).origin
-        orient = workspace.TRAY_ORIENTATION
-        cells = tray_cells
-        if route.steps:
-            # 1. to the interim place, gripping the first code's run from above
-            first = route.steps[0]
+        orient = route.initial  # the part's tray pose, chosen by the planner
+        cells = posed(ref, orient)
+        here = workspace.tray_place(part, cells).origin
+        placed = sorted(ap.plan.parts[part])
+        mins = np.min(np.array(placed), axis=0)
+        final_origin = tuple(np.asarray(site) + mins * UNIT)
+        if route.all_steps:
+            # 1. to the interim place, gripped from above (the first code's run if it
+            # can be gripped so)
+            grip = _carry_grip(route.all_steps[0].grip, cells)
             dest = workspace.interim_place(cells).origin
-            run = first.grip.cells
             src_w, dst_w = _cells_world(here, cells), _cells_world(dest, cells)
-            transfer_closing = np.asarray(first.grip.closing, float)
+            transfer_closing = np.asarray(grip.closing, float)
             _squeeze(w, part, orient, cells, here, _across(transfer_closing))
-            _transfer(w, part, _centre(src_w[c] for c in run), _centre(dst_w[c] for c in run),
-                      transfer_closing, safe_z,
+            _transfer(w, part, _centre(src_w[c] for c in grip.cells),
+                      _centre(dst_w[c] for c in grip.cells), transfer_closing, safe_z,
                       f"part {part} ({k}/{len(ap.sequence)}): tray -> interim place, "
-                      f"orientation {orient}; it needs {len(route.steps)} re-orientation(s) "
-                      f"{' '.join(route.codes)} to reach orientation {route.final}", len(run),
-                      orient, dest)
+                      f"orientation {orient}; it needs {len(route.codes)} re-orientation(s) "
+                      f"{' '.join(route.codes)} to reach orientation {route.final}",
+                      len(grip.cells), orient, dest)
             here = dest
         for step in route.steps:
             _squeeze(w, part, orient, cells, here, _across(step.grip.closing))
             here, cells = _code_step(w, part, step, cells, here, ref)
             orient = step.final
+        if route.last_turn is not None:
+            # 3'. the last turn ends in the assembly, where the parts below hold it
+            step = route.last_turn
+            _squeeze(w, part, orient, cells, here, _across(step.grip.closing))
+            _last_turn(w, part, step, cells, here, normalize(np.array(placed)), final_origin,
+                       safe_z, f"part {part} ({k}/{len(ap.sequence)}): into the assembly "
+                       f"by its last turn")
+            continue
         # 3. into the assembly with the scanned grasp
         scan = grasps[part]
         cand = scan["candidates"][scan["chosen"]]
-        placed = sorted(ap.plan.parts[part])
-        mins = np.min(np.array(placed), axis=0)
         run_fig = [(x, y, scan["layer"]) for x, y in cand["cells"]]
         run_local = [tuple(int(v) for v in np.array(c) - mins) for c in run_fig]
         here_w = _cells_world(here, cells)
@@ -201,7 +211,6 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
         _squeeze(w, part, orient, cells, here, _across(closing))
         tcp_from = _centre(here_w[c] for c in run_local)
         tcp_to = _centre(np.array(workspace.cell_position(site, c)) for c in run_fig)
-        final_origin = tuple(np.asarray(site) + mins * UNIT)
         _transfer(w, part, tcp_from, tcp_to, closing, safe_z,
                   f"part {part} ({k}/{len(ap.sequence)}): into the assembly, "
                   f"orientation {orient}, "
@@ -247,10 +256,7 @@ def _code_step(w: _Writer, part: str, step, cells, origin, ref):
     # where the part's cubes go: the new orientation resting at the interim place
     new_cells = posed(ref, step.final)
     new_origin = workspace.interim_place(new_cells).origin
-    g = m.rotation  # row vectors, world axes
-    rotated = {c: (np.array(c, float) @ g) for c in cells}
-    mins = np.min(np.array(list(rotated.values())), axis=0)
-    after = {c: tuple(int(round(v)) for v in rotated[c] - mins) for c in cells}
+    after = _turned(step, cells)
     if set(after.values()) != set(new_cells):  # the gripper model and the poses disagree
         raise AssertionError(f"part {part}: code {step.code} does not take orientation "
                              f"{step.initial} "
@@ -288,6 +294,64 @@ def _code_step(w: _Writer, part: str, step, cells, origin, ref):
                    leave=[cl, up, *b1], opening=opening(len(step.grip.cells)),
                    released=w.released(part, step.final, new_origin))
     return new_origin, new_cells
+
+
+def _carry_grip(grip: Grip, cells) -> Grip:
+    """The grip that carries a part from the tray to the interim place from above:
+    ``grip`` (the first code's) where the fingers can come down on it, else the top
+    grip nearest the part's centre of mass."""
+    tops = top_grips(cells)
+    if any(t.cells == grip.cells and t.closing == grip.closing for t in tops):
+        return grip
+    if not tops:  # route_options only starts routes from poses that have one
+        raise PlanError(f"no grip from above on the part in cells {sorted(cells)}")
+    return min(tops, key=lambda g: (round(g.lever(cells), 6), -len(g.cells), g.cells))
+
+
+def _turned(step, cells) -> dict:
+    """Where each of the part's cells goes under the step's code (normalized cells)."""
+    g = code_manipulation(step.code).rotation  # row vectors, world axes
+    rotated = {c: (np.array(c, float) @ g) for c in cells}
+    mins = np.min(np.array(list(rotated.values())), axis=0)
+    return {c: tuple(int(round(v)) for v in rotated[c] - mins) for c in cells}
+
+
+def _last_turn(w: _Writer, part: str, step, cells, origin, target_cells, final_origin,
+               safe_z: float, what: str) -> None:
+    """The last code of a part's route, ending in the assembly: grasp at the interim
+    place as the code says, lift, turn the gripper there (to vertical), carry the part
+    over to its place and lower it top-down onto the parts below."""
+    m = code_manipulation(step.code)
+    (p0, r0), (p1, r1) = wrist_angles(step.code)
+    after = _turned(step, cells)
+    if set(after.values()) != set(target_cells):
+        raise AssertionError(f"part {part}: code {step.code} does not take orientation "
+                             f"{step.initial} to its pose in the assembly")
+    x0, y0, z0 = _centre(_cells_world(origin, cells)[c] for c in step.grip.cells)
+    final_w = _cells_world(final_origin, target_cells)
+    x1, y1, z1 = _centre(final_w[after[c]] for c in step.grip.cells)
+    extent = max(max(c[i] for c in cells) - min(c[i] for c in cells) for i in range(3))
+    zl = _highest_reachable([(x0, y0, p0, r0), (x0, y0, p1, r1)], z0 + TURN_LIFT, z0 + 20)
+    za0 = _highest_reachable([(x0, y0, p0, r0)], z0 + APPROACH + extent * UNIT, z0 + 20)
+    r_place = carry_roll((x0, y0), r1, (x1, y1))
+    w.comment(f"{what}: code {step.code}, orientation {step.initial} -> {step.final}: "
+              f"grasp {'horizontal' if m.grasp_axis[2] == 0 else 'from above'} on "
+              f"{len(step.grip.cells)} cube(s) at the interim place, turn the gripper to "
+              f"vertical there (roll {90 * m.roll_quarters:+d} deg), carry it over and "
+              "lower it top-down into its place")
+    b0 = [_behind(w, x0, y0, za0, r0)] if m.grasp_axis[2] == 0 else []
+    a = w.via("ABOVE", x0, y0, za0, p0, r0)
+    pk = w.via("PICK", x0, y0, z0, p0, r0)
+    lf = w.via("LIFT", x0, y0, zl, p0, r0)
+    tn = w.via("TURN", x0, y0, zl, p1, r1)
+    u0 = w.via("UP", x0, y0, safe_z, p1, r1)
+    u1 = w.via("UP", x1, y1, safe_z, DOWN_PITCH, r_place)
+    pl = w.via("AT", x1, y1, z1 + PLACE_CLEARANCE, DOWN_PITCH, r_place)
+    cl = w.via("UP", x1, y1, z1 + RETREAT, DOWN_PITCH, r_place, linear=True)
+    pick_and_place(w.b, approach=[*b0, a], pick=pk, lift=lf, carry=[tn, u0, u1], place=pl,
+                   leave=[cl, Via(u1.name, u1.pose, True)],
+                   opening=opening(len(step.grip.cells)),
+                   released=w.released(part, step.final, final_origin))
 
 
 def _behind(w: _Writer, x: float, y: float, z: float, roll: float) -> Via:

@@ -214,7 +214,8 @@ def feasible_grips(cells: Iterable[Cell], code: str, max_len: int = MAX_RUN) -> 
 
 @dataclass(frozen=True)
 class Step:
-    """One re-orientation at the interim place."""
+    """One re-orientation: the code, the poses before and after, the grip (a run of
+    the part in the pose before)."""
 
     code: str
     initial: int
@@ -233,25 +234,34 @@ class Step:
 
 @dataclass(frozen=True)
 class PartRoute:
-    """The re-orientation of one part: the codes, the poses visited, the cost."""
+    """The re-orientation of one part: its tray pose (``initial``), the codes at the
+    interim place (``steps``), and, if its pose in the assembly cannot stand alone, the
+    last turn (``last_turn``): a code whose place is the part's place in the assembly,
+    where the parts below hold it. ``cost`` is the paper's cost of all the codes."""
 
     part: str
     initial: int
     targets: tuple[int, ...]  # poses that look like the part's pose in the assembly
     steps: tuple[Step, ...]
     cost: float
+    last_turn: Step | None = None
+
+    @property
+    def all_steps(self) -> tuple[Step, ...]:
+        return self.steps + ((self.last_turn,) if self.last_turn else ())
 
     @property
     def final(self) -> int:
-        return self.steps[-1].final if self.steps else self.initial
+        every = self.all_steps
+        return every[-1].final if every else self.initial
 
     @property
     def codes(self) -> list[str]:
-        return [s.code for s in self.steps]
+        return [s.code for s in self.all_steps]
 
     @property
     def via(self) -> list[int]:
-        return [self.initial] + [s.final for s in self.steps]
+        return [self.initial] + [s.final for s in self.all_steps]
 
     def to_dict(self) -> dict:
         return {
@@ -263,6 +273,7 @@ class PartRoute:
             "codes": self.codes,
             "cost": self.cost,
             "steps": [s.to_dict() for s in self.steps],
+            "last_turn": self.last_turn.to_dict() if self.last_turn else None,
         }
 
 
@@ -328,6 +339,130 @@ def plan_route(
         f"part {part}: no sequence of feasible one-step rotations leads from pose "
         f"{initial} to pose {target} through stable poses"
     )
+
+
+def top_grips(cells: Iterable[Cell], max_len: int = MAX_RUN) -> list[Grip]:
+    """Grasps from above that carry the part without turning it (from the tray to the
+    interim place): a run along x or y with nothing of the part over it or its fingers."""
+    part = frozenset(cells)
+    found = []
+    for axis in (0, 1):
+        closing = tuple(int(i == axis) for i in range(3))
+        found += [Grip(run, closing) for run in straight_runs(part, axis, max_len)
+                  if _fits(part, run, (0, 0, -1), axis)]
+    return found
+
+
+#: Codes that can end in the assembly: the gripper is vertical when it places, so the
+#: part goes in top-down, like every other part.
+LAST_TURN_CODES = tuple(c for c in codes() if code_manipulation(c).place_axis == (0, 0, -1))
+
+
+def _reach(ref: list[Cell], sources: Iterable[int], stable: set[int], cost: CostModel,
+           max_len: int) -> tuple[dict[int, float], dict[int, Step]]:
+    """Cheapest cost (and the last step there) of every stable pose reachable from
+    ``sources`` (cost 0 each) by feasible codes at the interim place; equal costs go to
+    fewer steps (Dijkstra)."""
+    best = {n: 0.0 for n in sources}
+    back: dict[int, Step] = {}
+    queue = [(0.0, 0, n) for n in sorted(best)]
+    heapq.heapify(queue)
+    done: set[int] = set()
+    while queue:
+        c, hops, n = heapq.heappop(queue)
+        if n in done:
+            continue
+        done.add(n)
+        cells = posed(ref, n)
+        for code in codes():
+            m = apply(n, code)
+            if m not in stable or m in done:
+                continue
+            grips = feasible_grips(cells, code, max_len)
+            if not grips:
+                continue
+            nc = c + cost.code_cost(code)
+            if nc < best.get(m, float("inf")) - 1e-9:
+                best[m] = nc
+                back[m] = Step(code, n, m, _choose_grip(grips, cells))
+                heapq.heappush(queue, (nc, hops + 1, m))
+    return best, back
+
+
+def _path(back: dict[int, Step], n: int, sources: set[int]) -> tuple[Step, ...]:
+    steps = []
+    while n not in sources:
+        steps.append(back[n])
+        n = back[n].initial
+    return tuple(reversed(steps))
+
+
+def turned_run(reference_cells: Iterable[Cell], step: Step
+               ) -> tuple[tuple[Cell, ...], str]:
+    """Where the fingers hold the part after the code of ``step``: the run's cells in
+    the part's new pose (resting on z = 0 at the origin corner) and the direction the
+    fingers close along, ``"x"`` or ``"y"`` (a vertical gripper)."""
+    m = code_manipulation(step.code)
+    cells = sorted(posed(sorted(reference_cells), step.initial))
+    rotated = {c: np.array(c) @ m.rotation for c in cells}
+    mins = np.min(list(rotated.values()), axis=0)
+    run = tuple(sorted(tuple(int(v) for v in rotated[c] - mins) for c in step.grip.cells))
+    return run, "x" if m.place_closing[0] else "y"
+
+
+def route_options(part: str, reference_cells: Iterable[Cell], target: int,
+                  cost: CostModel = DEFAULT_COST, max_len: int = MAX_RUN, *,
+                  reference: int = 1) -> tuple[PartRoute, ...]:
+    """Every way to bring a part from the tray into its pose ``target`` in the assembly
+    (or a pose that looks the same), best first: first those from the tray pose
+    ``reference`` (the kit as delivered; the re-orientation the paper is about), then
+    those from each other stable tray pose; within each, a route that ends in a pose
+    that stands alone (then carried top-down into the assembly) before routes that end
+    with a last turn into the assembly, each by cost.
+
+    A route with a last turn is only possible where grasp scanning admits its grasp in
+    the assembly (a run of the part's top layer there, closing along ``x`` or ``y``),
+    which depends on the parts placed before it: the caller checks that
+    (:func:`turned_run`). Empty if the part can reach its pose in no way."""
+    ref = sorted(reference_cells)
+    targets = tuple(equivalent_orientations(ref, target))
+    stable = set(stable_poses(ref))
+    options: list[PartRoute] = []
+    # Poses the arm can bring to the interim place: from above, without turning them.
+    carried = {n for n in stable if top_grips(posed(ref, n), max_len)}
+    others = sorted(stable - {reference})
+    for starts in ([reference] if reference in stable else [], others):
+        if not starts:
+            continue
+        direct = [n for n in starts if n in targets]
+        if direct:  # already in the assembly's pose: straight into the assembly
+            n = reference if reference in direct else direct[0]
+            options.append(PartRoute(part, n, targets, (), 0.0))
+        sources = set(starts) & carried
+        best, back = _reach(ref, sources, stable, cost, max_len)
+        ends = sorted((c, n) for n, c in best.items() if n in targets and n not in starts)
+        if ends:
+            c, n = ends[0]
+            steps = _path(back, n, sources)
+            options.append(PartRoute(part, steps[0].initial, targets, steps, round(c, 6)))
+        turns: dict[tuple, PartRoute] = {}
+        for n in sorted(best, key=lambda k: (best[k], k)):
+            cells = posed(ref, n)
+            for code in LAST_TURN_CODES:
+                if apply(n, code) not in targets:
+                    continue
+                grips = feasible_grips(cells, code, max_len)
+                for grip in sorted(grips, key=lambda g: (round(g.lever(cells), 6),
+                                                         -len(g.cells), g.cells)):
+                    step = Step(code, n, apply(n, code), grip)
+                    key = turned_run(ref, step)
+                    c = round(best[n] + cost.code_cost(code), 6)
+                    if key not in turns or c < turns[key].cost:
+                        steps = _path(back, n, sources)
+                        start = steps[0].initial if steps else n
+                        turns[key] = PartRoute(part, start, targets, steps, c, step)
+        options += sorted(turns.values(), key=lambda r: (r.cost, r.initial))
+    return tuple(options)
 
 
 def orientation_of(reference_cells: Iterable[Cell], placed_cells: Iterable[Cell]) -> int:
