@@ -37,7 +37,7 @@ def test_plan_never_overwrites_a_users_file(capsys, tmp_path):
     (["plan", "eiffel"], "no robot-assemblable plan"),
     (["plan", "cube", "--unit", "25.4"], "none of its 11520 solutions can be built"),
     (["plan", "nosuch"], "unknown figure 'nosuch'"),
-    (["simulate", "dog"], "cannot be reached from its tray pose"),
+    (["simulate", "dog"], "cannot be reached from any tray pose"),
 ])
 def test_errors(capsys, argv, message):
     code, out, err = run(capsys, *argv)
@@ -148,7 +148,7 @@ def test_plan_builds_a_plan_file_as_drawn(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("text, reasons", [
-    (CHAIR, ["part(s) L Z A cannot be re-oriented from the tray"]),
+    (CHAIR, ["the pose of part(s) Z in the assembly cannot be reached from any tray pose"]),
     (CHAIR.replace("TTT", "TTV"), ["piece T should have 4 cells",
                                    "piece V is used in 2 separate places"]),
     (CHAIR.replace("TTT", "TT#"), ["1 cell(s) are '#' without a piece letter",

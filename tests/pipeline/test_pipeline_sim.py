@@ -72,7 +72,8 @@ def test_checkpoints_follow_the_plan(cube_plan):
 
 @pytest.mark.parametrize("name, reason", [
     ("eiffel", "it has no solution"),
-    ("dog", "cannot be reached from its tray pose"),
+    ("dog", "cannot be reached from any tray pose"),
+    ("arch", "in 2 some part would tip over its supports"),
 ])
 def test_figures_the_robot_cannot_build_are_reported(name, reason):
     with pytest.raises(PlanError, match=reason):

@@ -8,7 +8,7 @@ from somabot.assembly.order import on_top_of_graph
 from somabot.assembly.pieces import PIECES
 from somabot.errors import PlanError
 from somabot.pipeline import reorient
-from somabot.pipeline.plan import plan_assembly, plan_for
+from somabot.pipeline.plan import HOW_PARTS_ARRIVE, plan_assembly, plan_for
 from somabot.pipeline.program import write_program
 from somabot.robot.language import parse
 from somabot.rotation.objects import equivalent_orientations
@@ -76,14 +76,15 @@ def test_plan_for_reports_every_fault():
     from somabot.assembly.figures import Plan
 
     dog = first_solution(builtin_figure("dog"))
-    with pytest.raises(PlanError, match="cannot be re-oriented"):
+    with pytest.raises(PlanError, match="cannot be reached from any tray pose"):
         plan_for(Plan("dog", dict(dog)))
     with pytest.raises(PlanError, match="seven Soma pieces"):
         plan_for(Plan("two", {"1": frozenset({(0, 0, 0)}), "2": frozenset({(1, 0, 0)})}))
 
 
-# The chair of the unit-3 checker's tests: stackable and graspable, but three of its
-# pieces cannot be turned from the tray into their poses.
+# The chair of the unit-3 checker's tests: stackable and graspable, but its Z stands on
+# one end, a pose it cannot be turned into (its only grip holds one cube, far off its
+# centre of mass).
 CHAIR = """
 VPP
 VVP
@@ -123,8 +124,8 @@ def test_plan_for_and_the_plan_checker_agree_on_the_chair():
     reasons = str(exc.value).split(": ", 1)[1].split("; ")
     # ... and plan_for finds nothing wrong there either: only what the checker does not
     # judge, the re-orientation from the tray.
-    assert reasons == ["part(s) L Z A cannot be re-oriented from the tray into their pose "
-                       "through stable poses with grasps that fit"]
+    assert reasons == ["the pose of part(s) Z in the assembly cannot be reached from any "
+                       f"tray pose ({HOW_PARTS_ARRIVE})"]
 
 
 @pytest.mark.parametrize("text", [
@@ -187,22 +188,18 @@ def _buildable_cube_plans():
 
 def _reference_plan(name: str):
     """The walk as it was before the one-walk planner: the plain search's solutions in
-    order, each judged on its own (routes, stability, robot sequence); counts of the
-    assemblable ones from the assembly unit. Returns (counts, first buildable plan)."""
+    order, each judged on its own (its own robot sequence, routes, stability); counts of
+    the assemblable ones from the assembly unit. Returns (counts, first buildable plan)."""
     from somabot.assembly import exact_cover, robot_plans
-    from somabot.assembly.grasp import max_run_length
-    from somabot.pipeline.plan import DEFAULT_COST, _pose, _route, _stands
-
-    def reachable(solution):
-        return all(_route(p, _pose(p, solution[p]), DEFAULT_COST, max_run_length())
-                   for p in solution)
+    from somabot.pipeline.plan import _stands, reachable_order
 
     figure = builtin_figure(name)
     solutions, assemblable = robot_plans.count_assemblable(figure)
     buildable, first = 0, None
     for solution in exact_cover.iter_solutions(figure):
-        if (not reachable(solution) or not _stands(solution)
-                or robot_plans.robot_sequence(solution) is None):
+        sequence = robot_plans.robot_sequence(solution)
+        if (sequence is None or reachable_order(solution, sequence) is None
+                or not _stands(solution)):
             continue
         buildable += 1
         first = first or solution
@@ -220,8 +217,11 @@ def test_one_walk_counts_and_chooses_as_judging_every_solution_alone(name):
 
 
 @pytest.mark.parametrize("name, reason", [
-    ("dog", "24 of its 24 solutions can be stacked top-down, but in 24 some part's pose"),
-    ("arch", "2 of its 8 solutions can be stacked top-down, but in 2 some part's pose"),
+    ("dog", "24 of its 24 solutions can be stacked top-down, but in 20 some part's pose in "
+            "the assembly cannot be reached from any tray pose .*, and in 4 some part would "
+            "tip over its supports"),
+    ("arch", "2 of its 8 solutions can be stacked top-down, but in 0 some part's pose .*, and "
+             "in 2 some part would tip over its supports"),
     ("eiffel", "it has no solution"),
 ])
 def test_one_walk_refusals_count_each_reason(name, reason):

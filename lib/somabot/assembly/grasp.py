@@ -153,6 +153,15 @@ def has_grasp(ones: set[Square], twos: set[Square], max_len: int) -> bool:
     return False
 
 
+def candidate_runs(part_cells: Iterable[Cell], placed_cells: Iterable[Cell],
+                   max_len: int) -> set[tuple[str, tuple[Square, ...]]]:
+    """The candidates of :func:`scan_grasp` as ``(axis, squares)`` pairs, without the
+    matrix (for searches that test many placements)."""
+    _, ones, twos = projections(part_cells, placed_cells)
+    return {(axis, run) for axis, run, before, after in _runs(ones)
+            if len(run) <= max_len and before not in twos and after not in twos}
+
+
 def scan_grasp(part_cells: Iterable[Cell], placed_cells: Iterable[Cell] = (), *,
                part: str = "?", unit: float = DEFAULT_UNIT_MM,
                spread: float = DEFAULT_SPREAD_MM) -> GraspScan:

@@ -20,7 +20,7 @@ answer shared by its images.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import networkx as nx
 import numpy as np
@@ -75,8 +75,12 @@ def _may_be_buildable(parts: Mapping[str, Shape], graph: nx.DiGraph, max_len: in
 
 def robot_sequence(parts: Mapping[str, Shape] | Plan, *, unit: float = DEFAULT_UNIT_MM,
                    spread: float = DEFAULT_SPREAD_MM,
-                   max_states: int = MAX_SEARCH_STATES) -> list[str] | None:
+                   max_states: int = MAX_SEARCH_STATES,
+                   grasped: Callable[[str, set[Cell]], bool] | None = None
+                   ) -> list[str] | None:
     """A terminal-vertex sequence in which every part is supported and graspable, or None.
+    ``grasped(part, placed)``, if given, is a further condition on a part's grasp with
+    the cells ``placed`` before it (a grasp the part must be placed with).
 
     The choices are searched depth first. For plans of many parts two facts cut the
     search short first: placing more parts only adds 2s to a scan (a grasp can be lost,
@@ -117,6 +121,8 @@ def robot_sequence(parts: Mapping[str, Shape] | Plan, *, unit: float = DEFAULT_U
             _, ones, twos = projections(cells, placed)
             if not has_grasp(ones, twos, max_len):
                 continue
+            if grasped is not None and not grasped(p, placed):
+                continue
             sequence.append(p)
             if extend(placed_mask | b, placed | cells):
                 return True
@@ -125,6 +131,27 @@ def robot_sequence(parts: Mapping[str, Shape] | Plan, *, unit: float = DEFAULT_U
         return False
 
     return list(sequence) if extend(0, set()) else None
+
+
+def is_robot_sequence(parts: Mapping[str, Shape], sequence: Sequence[str], *,
+                      unit: float = DEFAULT_UNIT_MM, spread: float = DEFAULT_SPREAD_MM) -> bool:
+    """Whether ``sequence`` is one :func:`robot_sequence` could give: each part, at its
+    turn, has no part placed before it above any of its units, rests on the table or a
+    placed part, and can be grasped by the scanning rule."""
+    max_len = max_run_length(unit, spread)
+    placed: set[Cell] = set()
+    top: dict[tuple[int, int], int] = {}  # (x, y) -> highest placed z
+    for p in sequence:
+        cells = parts[p]
+        if any(top.get((x, y), -1) > z for x, y, z in cells) or not rests_on(cells, placed):
+            return False
+        _, ones, twos = projections(cells, placed)
+        if not has_grasp(ones, twos, max_len):
+            return False
+        placed |= cells
+        for x, y, z in cells:
+            top[(x, y)] = max(top.get((x, y), -1), z)
+    return len(sequence) == len(parts)
 
 
 def plan_order(plan: Plan, *, unit: float = DEFAULT_UNIT_MM,

@@ -5,9 +5,13 @@ A solution of the figure is **buildable** by the robot when
 1. some order consistent with its on-top-of graph lets every part, at its turn, rest on
    the table or on parts already placed and be grasped by the scanning rule
    (:func:`somabot.assembly.robot_plans.robot_sequence`, the assembly unit's criterion), and
-2. every part can be brought from its tray pose into its pose in the assembly by
-   one-step rotations through stable poses with grasps that fit
-   (:func:`somabot.pipeline.reorient.plan_route`), and
+2. every part can be brought from the tray into its pose in the assembly
+   (:func:`somabot.pipeline.reorient.route_options`): by one-step rotations at the
+   interim place through poses that stand alone, with grasps that fit, then top-down;
+   or, for a pose that cannot stand alone, with a last turn that ends in the assembly,
+   whose grasp grasp scanning admits there with the parts placed before it
+   (:func:`reachable_order`, :func:`choose_routes`). Each part starts in its reference
+   pose where that works, else in another stable tray pose the planner picks, and
 3. every part stands stably where it is placed: its centre of mass lies over the hull
    of the cubes it rests on (:func:`somabot.pipeline.reorient.is_supported`); the
    assembly unit's support rule only asks that it touch something below.
@@ -23,11 +27,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cache
 
+import networkx as nx
 import numpy as np
 
 from somabot.assembly import exact_cover, robot_plans
 from somabot.assembly.figures import Figure, Plan, labelled_parts, soma_plan_faults
-from somabot.assembly.grasp import max_run_length, scan_grasp, scan_plan
+from somabot.assembly.grasp import candidate_runs, max_run_length, scan_plan
 from somabot.assembly.order import hanging_parts, on_top_of_graph, terminal_vertex_sequence
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES
 from somabot.errors import PlanError
@@ -86,8 +91,7 @@ def choose_routes(solution: dict, sequence, cost: CostModel = DEFAULT_COST, *,
         for route in _options(p, _pose_of_cells(p, frozenset(cells)), cost, max_len):
             if route.last_turn is not None:
                 if candidates is None:
-                    scan = scan_grasp(cells, placed, part=p, unit=unit, spread=spread)
-                    candidates = {(c.axis, tuple(sorted(c.cells))) for c in scan.candidates}
+                    candidates = candidate_runs(cells, placed, max_len)
                 if not _turn_fits(p, route, cells, candidates):
                     continue
             chosen[p] = route
@@ -137,6 +141,11 @@ def _stands(solution: dict) -> bool:
     return all(is_supported(c, everything - c) for c in cells.values())
 
 
+#: How a part can get from the tray into its pose in the assembly (said in refusals).
+HOW_PARTS_ARRIVE = ("by codes at the interim place through poses that stand alone, with "
+                    "grasps that fit, then top-down, or with a last turn into the assembly "
+                    "whose grasp grasp scanning admits there")
+
 #: A solution's verdict in the one walk over a figure's solutions (the first reason
 #: it cannot be built, in the order the conditions are checked).
 BUILDABLE, NOT_ASSEMBLABLE = "buildable", "not assemblable"
@@ -150,23 +159,56 @@ def _pose_of_cells(piece: str, cells: frozenset) -> int:
     return _pose(piece, cells)
 
 
-def _reachable(solution: dict, sequence, cost: CostModel, unit: float, spread: float) -> bool:
+def _last_turn_fits(piece: str, cells, placed, options, unit: float, spread: float) -> bool:
+    """Whether one of a piece's last-turn routes has a grasp that grasp scanning admits
+    with ``placed`` (cells) before it."""
+    candidates = candidate_runs(cells, placed, max_run_length(unit, spread))
+    return any(_turn_fits(piece, r, cells, candidates) for r in options)
+
+
+def reachable_order(solution: dict, sequence, cost: CostModel = DEFAULT_COST, *,
+                    unit: float = UNIT_MM, spread: float = SPREAD_MM) -> list | None:
+    """A robot sequence in which every part of the solution can be brought from the tray
+    into its place: ``sequence`` (a robot sequence of it, or of a solution symmetric to
+    it) if it serves, else one searched for with each part that needs a last turn placed
+    where the turn's grasp is admitted; ``None`` if none."""
     max_len = max_run_length(unit, spread)
-    firsts = [_options(p, _pose_of_cells(p, solution[p]), cost, max_len) for p in PIECE_LETTERS]
-    if not all(firsts):
-        return False
-    if all(o[0].last_turn is None for o in firsts):
-        return True  # no grasp to check in the assembly
-    routes = choose_routes(solution, sequence, cost, unit=unit, spread=spread)
-    return all(r is not None for r in routes.values())
+    options = {p: _options(p, _pose_of_cells(p, frozenset(solution[p])), cost, max_len)
+               for p in PIECE_LETTERS}
+    if not all(options.values()):
+        return None
+    turning = {p: o for p, o in options.items() if o[0].last_turn is not None}
+    if not turning:
+        return list(sequence)  # no grasp to check in the assembly
+    # The order of a symmetric solution, with A and B exchanged where a reflection maps
+    # one onto the other: whichever of the two is this solution's.
+    swap = {"A": "B", "B": "A"}
+    for order in (list(sequence), [swap.get(p, p) for p in sequence]):
+        if robot_plans.is_robot_sequence(solution, order, unit=unit, spread=spread):
+            routes = choose_routes(solution, order, cost, unit=unit, spread=spread)
+            if all(r is not None for r in routes.values()):
+                return order
+
+    def grasped(piece: str, placed) -> bool:
+        return piece not in turning or _last_turn_fits(
+            piece, solution[piece], placed, turning[piece], unit, spread)
+
+    # Placing more parts first only takes grasps away: a turn whose grasp does not fit
+    # with only the parts below its part placed fits in no order.
+    graph = on_top_of_graph(solution)
+    for p in turning:
+        below = set().union(*(solution[q] for q in nx.descendants(graph, p)))
+        if not grasped(p, below):
+            return None
+    return robot_plans.robot_sequence(solution, unit=unit, spread=spread, grasped=grasped)
 
 
 def solution_verdicts(figure: Figure, cost: CostModel = DEFAULT_COST, *,
                       unit: float = UNIT_MM, spread: float = SPREAD_MM):
     """One walk over every solution of a figure with one verdict each: ``BUILDABLE``, or
     the first reason it is not -- ``NOT_ASSEMBLABLE`` (a cycle, a part that would hang or
-    cannot be grasped: no robot sequence), ``UNREACHABLE`` (a part cannot be re-oriented
-    from the tray), ``TIPS`` (a part would tip over its supports).
+    cannot be grasped: no robot sequence), ``UNREACHABLE`` (a part's pose cannot be
+    reached from any tray pose), ``TIPS`` (a part would tip over its supports).
 
     The solutions come from the symmetry-reduced search (every solution once, as a label
     string, ``SomaProblem.solution_set``). Whether a robot sequence exists and
@@ -198,15 +240,15 @@ def solution_verdicts(figure: Figure, cost: CostModel = DEFAULT_COST, *,
             sequences[canon] = robot_plans.robot_sequence(rep, unit=unit, spread=spread)
         if sequences[canon] is None:
             verdicts[label] = NOT_ASSEMBLABLE
-        elif not _reachable(problem.decode_labels(label), sequences[canon], cost, unit,
-                            spread):
+        elif (order := reachable_order(problem.decode_labels(label), sequences[canon], cost,
+                                       unit=unit, spread=spread)) is None:
             verdicts[label] = UNREACHABLE
         else:
             if canon not in stands:
                 stands[canon] = _stands(problem.decode_labels(canon))
             verdicts[label] = BUILDABLE if stands[canon] else TIPS
             if stands[canon]:
-                orders[label] = sequences[canon]
+                orders[label] = order
     return problem, verdicts, unique, orders
 
 
@@ -249,7 +291,7 @@ def plan_assembly(figure: Figure, cost: CostModel = DEFAULT_COST, *,
         else:
             why = (f"{assemblable} of its {solutions} solutions can be stacked top-down, but "
                    f"in {tally[UNREACHABLE]} some part's pose in the assembly cannot be "
-                   "reached from its tray pose through stable poses with grasps that fit, "
+                   f"reached from any tray pose ({HOW_PARTS_ARRIVE}), "
                    f"and in {tally[TIPS]} some part would tip over its supports")
         # The unit and spread decide graspability only: name them where they matter.
         gripper = "" if solutions == 0 else f" (unit {unit:g} mm, gripper spread {spread:g} mm)"
@@ -304,6 +346,8 @@ def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT_M
     if tipping:
         faults.append(f"part(s) {' '.join(tipping)} would tip over their supports")
     if sequence is not None:
+        sequence = reachable_order(solution, sequence, cost, unit=unit,
+                                   spread=spread) or sequence
         routes = choose_routes(solution, sequence, cost, unit=unit, spread=spread)
     else:  # no order to check a last turn's grasp in: judge what needs none
         max_len = max_run_length(unit, spread)
@@ -311,9 +355,8 @@ def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT_M
                            if r.last_turn is None), None) for p in PIECE_LETTERS}
     stuck = [p for p in PIECE_LETTERS if routes.get(p) is None]
     if stuck:
-        faults.append(f"part(s) {' '.join(stuck)} cannot be brought from any tray pose into "
-                      "their pose: through stable poses with grasps that fit, and a last "
-                      "turn whose grasp grasp scanning admits in the assembly")
+        faults.append(f"the pose of part(s) {' '.join(stuck)} in the assembly cannot be "
+                      f"reached from any tray pose ({HOW_PARTS_ARRIVE})")
     if faults:
         raise PlanError(refuse + "; ".join(faults))
     report = _report(plan, sequence, routes, unit, spread)

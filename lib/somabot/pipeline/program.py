@@ -328,12 +328,17 @@ def _last_turn(w: _Writer, part: str, step, cells, origin, target_cells, final_o
         raise AssertionError(f"part {part}: code {step.code} does not take orientation "
                              f"{step.initial} to its pose in the assembly")
     x0, y0, z0 = _centre(_cells_world(origin, cells)[c] for c in step.grip.cells)
+    # Up to the turn, the motion of the same code at the interim place (as if it were to
+    # set the part down there again): the lift and turn that are known to work there.
+    turned_w = _cells_world(workspace.interim_place(target_cells).origin, target_cells)
+    xt, yt, zt = _centre(turned_w[after[c]] for c in step.grip.cells)
     final_w = _cells_world(final_origin, target_cells)
     x1, y1, z1 = _centre(final_w[after[c]] for c in step.grip.cells)
     extent = max(max(c[i] for c in cells) - min(c[i] for c in cells) for i in range(3))
-    zl = _highest_reachable([(x0, y0, p0, r0), (x0, y0, p1, r1)], z0 + TURN_LIFT, z0 + 20)
+    zl = _highest_reachable([(x0, y0, p0, r0), (xt, yt, p1, r1)], max(z0, zt) + TURN_LIFT,
+                            max(z0, zt) + 20)
     za0 = _highest_reachable([(x0, y0, p0, r0)], z0 + APPROACH + extent * UNIT, z0 + 20)
-    r_place = carry_roll((x0, y0), r1, (x1, y1))
+    r_place = carry_roll((xt, yt), r1, (x1, y1))
     w.comment(f"{what}: code {step.code}, orientation {step.initial} -> {step.final}: "
               f"grasp {'horizontal' if m.grasp_axis[2] == 0 else 'from above'} on "
               f"{len(step.grip.cells)} cube(s) at the interim place, turn the gripper to "
@@ -343,8 +348,8 @@ def _last_turn(w: _Writer, part: str, step, cells, origin, target_cells, final_o
     a = w.via("ABOVE", x0, y0, za0, p0, r0)
     pk = w.via("PICK", x0, y0, z0, p0, r0)
     lf = w.via("LIFT", x0, y0, zl, p0, r0)
-    tn = w.via("TURN", x0, y0, zl, p1, r1)
-    u0 = w.via("UP", x0, y0, safe_z, p1, r1)
+    tn = w.via("TURN", xt, yt, zl, p1, r1)
+    u0 = w.via("UP", xt, yt, safe_z, p1, r1)
     u1 = w.via("UP", x1, y1, safe_z, DOWN_PITCH, r_place)
     pl = w.via("AT", x1, y1, z1 + PLACE_CLEARANCE, DOWN_PITCH, r_place)
     cl = w.via("UP", x1, y1, z1 + RETREAT, DOWN_PITCH, r_place, linear=True)

@@ -28,6 +28,7 @@ from __future__ import annotations
 import heapq
 from collections.abc import Iterable
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -358,11 +359,29 @@ def top_grips(cells: Iterable[Cell], max_len: int = MAX_RUN) -> list[Grip]:
 LAST_TURN_CODES = tuple(c for c in codes() if code_manipulation(c).place_axis == (0, 0, -1))
 
 
-def _reach(ref: list[Cell], sources: Iterable[int], stable: set[int], cost: CostModel,
+#: Shortest run of cubes a last turn may hold: on one cube the pads let the part slip
+#: during the turn or the carry (in MuJoCo: 8-9 mm, the part dropped, in 2 of 6 figures).
+LAST_TURN_MIN_RUN = 2
+
+
+@cache
+def _turn(n: int, code: str) -> int:
+    return apply(n, code)
+
+
+@cache
+def _grips(cells: frozenset[Cell], code: str, max_len: int) -> tuple[Grip, ...]:
+    return tuple(feasible_grips(cells, code, max_len))
+
+
+@cache
+def _reach(ref: tuple[Cell, ...], sources: frozenset[int], cost: CostModel,
            max_len: int) -> tuple[dict[int, float], dict[int, Step]]:
     """Cheapest cost (and the last step there) of every stable pose reachable from
     ``sources`` (cost 0 each) by feasible codes at the interim place; equal costs go to
-    fewer steps (Dijkstra)."""
+    fewer steps (Dijkstra). Cached: it does not depend on where the part must go (treat
+    the dictionaries as read-only)."""
+    stable = set(stable_poses(ref))
     best = {n: 0.0 for n in sources}
     back: dict[int, Step] = {}
     queue = [(0.0, 0, n) for n in sorted(best)]
@@ -375,10 +394,10 @@ def _reach(ref: list[Cell], sources: Iterable[int], stable: set[int], cost: Cost
         done.add(n)
         cells = posed(ref, n)
         for code in codes():
-            m = apply(n, code)
+            m = _turn(n, code)
             if m not in stable or m in done:
                 continue
-            grips = feasible_grips(cells, code, max_len)
+            grips = _grips(cells, code, max_len)
             if not grips:
                 continue
             nc = c + cost.code_cost(code)
@@ -438,8 +457,8 @@ def route_options(part: str, reference_cells: Iterable[Cell], target: int,
         if direct:  # already in the assembly's pose: straight into the assembly
             n = reference if reference in direct else direct[0]
             options.append(PartRoute(part, n, targets, (), 0.0))
-        sources = set(starts) & carried
-        best, back = _reach(ref, sources, stable, cost, max_len)
+        sources = frozenset(starts) & carried
+        best, back = _reach(tuple(ref), sources, cost, max_len)
         ends = sorted((c, n) for n, c in best.items() if n in targets and n not in starts)
         if ends:
             c, n = ends[0]
@@ -449,9 +468,12 @@ def route_options(part: str, reference_cells: Iterable[Cell], target: int,
         for n in sorted(best, key=lambda k: (best[k], k)):
             cells = posed(ref, n)
             for code in LAST_TURN_CODES:
-                if apply(n, code) not in targets:
+                if _turn(n, code) not in targets:
                     continue
-                grips = feasible_grips(cells, code, max_len)
+                # The part hangs from this grip all the way into the assembly: only
+                # grips across two cubes or more (one cube's pads let it slip: measured)
+                grips = [g for g in _grips(cells, code, max_len)
+                         if len(g.cells) >= LAST_TURN_MIN_RUN]
                 for grip in sorted(grips, key=lambda g: (round(g.lever(cells), 6),
                                                          -len(g.cells), g.cells)):
                     step = Step(code, n, apply(n, code), grip)
