@@ -1,6 +1,7 @@
 """The pipeline's CLI: plan, simulate, demo."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -187,20 +188,28 @@ def test_plan_scene_is_the_scene_the_program_was_written_for(capsys, tmp_path):
     assert code == 2 and "the same file" in err
 
 
+HERE = Path(__file__).parent
+
+
 @pytest.mark.slow
-def test_plan_program_and_scene_run_as_simulate_does(capsys, tmp_path):
+@pytest.mark.parametrize("figure", [
+    "cube",
+    str(HERE / "cube_last_turn.txt"),  # a hand-made plan: L goes in by a last turn
+    str(HERE / "cube_tray_pose.txt"),  # a hand-made plan: L starts in tray pose 6
+])
+def test_plan_program_and_scene_run_as_simulate_does(capsys, tmp_path, figure):
     """plan --program P --scene S, then run P --scene S: the same assembly as simulate."""
-    from somabot.assembly.figures import builtin_figure
+    from somabot.assembly.figures import load_figure
     from somabot.pipeline.execute import check_piece, simulate
-    from somabot.pipeline.plan import plan_assembly
+    from somabot.pipeline.plan import plan_of
     from somabot.rotation.orientations import angle_between, from_quaternion
 
     prog, scene = tmp_path / "cube.prog", tmp_path / "cube.json"
-    assert run(capsys, "plan", "cube", "--program", str(prog), "--scene", str(scene))[0] == 0
+    assert run(capsys, "plan", figure, "--program", str(prog), "--scene", str(scene))[0] == 0
     code, out, _ = run(capsys, "run", str(prog), "--scene", str(scene), "--json")
     data = json.loads(out)
     assert code == 0 and data["ok"] and data["problems"] == []
-    ap = plan_assembly(builtin_figure("cube"))
+    ap = plan_of(load_figure(figure))
     for piece in ap.sequence:  # every piece in its place in the plan ...
         p = data["parts"][piece]
         assert check_piece(ap, piece, p["position_mm"], p["quaternion"]).ok, piece

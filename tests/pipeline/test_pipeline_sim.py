@@ -2,14 +2,15 @@
 
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from somabot.assembly.figures import builtin_figure
+from somabot.assembly.figures import builtin_figure, figure_names, load_figure
 from somabot.errors import PlanError
 from somabot.pipeline import execute, workspace
-from somabot.pipeline.plan import plan_assembly
+from somabot.pipeline.plan import plan_assembly, plan_of
 from somabot.pipeline.program import write_program
 from somabot.robot.language import parse
 from somabot.sim.run import Perturbation
@@ -22,16 +23,57 @@ def cube_plan():
     return plan_assembly(builtin_figure("cube"))
 
 
-@pytest.mark.parametrize("name", ["cube", "castle", "tower", "canal"])
-def test_figures_assemble_in_mujoco(name):
-    ap = plan_assembly(builtin_figure(name))
-    run = execute.simulate(ap)
-    report = run.to_dict()
+#: The built-in figures no robot plan exists for (README, "What the robot cannot build").
+IMPOSSIBLE = {"arch", "dog", "eiffel"}
+BUILDABLE = [n for n in figure_names() if n not in IMPOSSIBLE]
+HERE = Path(__file__).parent
+
+
+def _assembles(ap, **kwargs) -> None:
+    report = execute.simulate(ap, **kwargs).to_dict()
     assert report["success"], report["failed_step"]
     assert len(report["pieces"]) == 7
     for p in report["pieces"]:
         assert p["position_error_mm"] <= 2.0 and p["angle_error_deg"] <= 3.0
     assert report["sim_seconds"] > 60  # seven real pick-and-places, not a shortcut
+
+
+@pytest.mark.parametrize("name", BUILDABLE)
+def test_every_buildable_figure_assembles_in_mujoco(name):
+    _assembles(plan_assembly(builtin_figure(name)))
+
+
+@pytest.mark.parametrize("name", BUILDABLE)
+def test_every_buildable_figure_assembles_from_perturbed_starts(name):
+    ap = plan_assembly(builtin_figure(name))
+    for seed in (11, 12):  # other seeds than the cube's below
+        _assembles(ap, seed=seed, perturb=Perturbation(2.0, 3.0))
+
+
+@pytest.mark.parametrize("plan, needs", [
+    ("cube_last_turn.txt", "L's pose in the cube cannot stand alone: a last turn"),
+    ("cube_tray_pose.txt", "L cannot reach its pose from tray pose 1: another tray pose"),
+])
+def test_hand_made_plans_that_need_the_new_moves_assemble(plan, needs):
+    ap = plan_of(load_figure(HERE / plan))
+    if "last turn" in needs:
+        assert ap.routes["L"].last_turn is not None, needs
+    else:
+        assert ap.routes["L"].initial != workspace.TRAY_ORIENTATION, needs
+        assert execute.tray_scene(ap).part("L").quaternion != \
+            execute.tray_scene().part("L").quaternion  # the scene says which pose
+    _assembles(ap)
+    _assembles(ap, seed=3, perturb=Perturbation(2.0, 3.0))
+
+
+def test_the_figures_the_robot_cannot_build_are_exactly_the_listed_ones():
+    for name in figure_names():
+        try:
+            plan_assembly(builtin_figure(name))
+        except PlanError:
+            assert name in IMPOSSIBLE, name
+        else:
+            assert name not in IMPOSSIBLE, name
 
 
 def test_cube_over_perturbed_seeds(cube_plan):

@@ -191,19 +191,22 @@ def _reference_plan(name: str):
     order, each judged on its own (its own robot sequence, routes, stability); counts of
     the assemblable ones from the assembly unit. Returns (counts, first buildable plan)."""
     from somabot.assembly import exact_cover, robot_plans
-    from somabot.pipeline.plan import _stands, reachable_order
+    from somabot.pipeline.plan import _stands, choose_routes, reachable_order
 
     figure = builtin_figure(name)
     solutions, assemblable = robot_plans.count_assemblable(figure)
-    buildable, first = 0, None
+    buildable, first, plain = 0, None, None  # plain: the first without a last turn
     for solution in exact_cover.iter_solutions(figure):
         sequence = robot_plans.robot_sequence(solution)
-        if (sequence is None or reachable_order(solution, sequence) is None
-                or not _stands(solution)):
+        order = None if sequence is None else reachable_order(solution, sequence)
+        if order is None or not _stands(solution):
             continue
         buildable += 1
         first = first or solution
-    return (solutions, assemblable, buildable), first
+        routes = choose_routes(solution, order)
+        if plain is None and all(r.last_turn is None for r in routes.values()):
+            plain = solution
+    return (solutions, assemblable, buildable), plain or first
 
 
 @pytest.mark.parametrize("name", ["cube", "tower", "tunnel", "castle", "chair", "snake"])

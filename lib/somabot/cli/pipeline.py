@@ -165,11 +165,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
     data["program"] = program
     c = ap.counts
     head = (f"{ap.figure}: the plan as drawn (not re-solved) can be built: stackable "
-            "top-down with grasps, every part stands and is re-orientable from the tray"
+            "top-down with grasps, every part stands and can be brought from the tray"
             if c.get("given_plan") else
             f"{ap.figure}: {c['solutions']} solutions ({c['unique']} up to symmetry), "
             f"{c['assemblable_solutions']} stackable top-down with grasps, "
-            f"{c['buildable_solutions']} also re-orientable from the tray")
+            f"{c['buildable_solutions']} also buildable (every part brought from the tray "
+            "into its pose)")
     lines = [
         head,
         "chosen plan:", data["plan"].rstrip("\n"),
@@ -181,8 +182,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
         cand = scan["candidates"][scan["chosen"]]
         lines.append(
             f"  {p}: tray pose {r.initial} -> {r.final}"
-            f" by {' '.join(r.codes) or '(none)'}; placed with fingers along {cand['axis']} "
-            f"at layer {scan['layer']}"
+            f" by {' '.join(r.codes) or '(none)'}"
+            f"{' (the last one a turn into the assembly)' if r.last_turn else ''}; placed "
+            f"with fingers along {cand['axis']} at layer {scan['layer']}"
         )
     if args.program:
         lines.append(f"robot program written to {args.program}")

@@ -16,7 +16,8 @@ A solution of the figure is **buildable** by the robot when
    of the cubes it rests on (:func:`somabot.pipeline.reorient.is_supported`); the
    assembly unit's support rule only asks that it touch something below.
 
-:func:`plan_assembly` takes the first buildable solution in the solver's order and
+:func:`plan_assembly` takes the first buildable solution in the solver's order (the
+first that needs no last turn, if there is one) and
 counts how many solutions are assemblable (1.) and buildable (1., 2. and 3.), from one
 walk over the solutions with one verdict each (:func:`solution_verdicts`), judged once
 per class of solutions symmetric about the vertical where the verdict cannot differ.
@@ -296,11 +297,20 @@ def plan_assembly(figure: Figure, cost: CostModel = DEFAULT_COST, *,
         # The unit and spread decide graspability only: name them where they matter.
         gripper = "" if solutions == 0 else f" (unit {unit:g} mm, gripper spread {spread:g} mm)"
         raise PlanError(f"figure {figure.name!r} has no robot-assemblable plan: {why}{gripper}")
-    # "First" is the plain search's order: walk it only up to the first buildable one.
-    solution = next(s for s in problem.iter_plain()
-                    if verdicts[_label(problem, s)] == BUILDABLE)
-    sequence = orders[_label(problem, solution)]
-    routes = choose_routes(solution, sequence, cost, unit=unit, spread=spread)
+    # "First" is the plain search's order: the first buildable solution that needs no
+    # last turn (a motion with less margin: a part hanging from its grip in a pose that
+    # cannot stand alone), else the first buildable one.
+    chosen = None
+    for s in problem.iter_plain():
+        label = _label(problem, s)
+        if verdicts[label] != BUILDABLE:
+            continue
+        routes = choose_routes(s, orders[label], cost, unit=unit, spread=spread)
+        if chosen is None or all(r.last_turn is None for r in routes.values()):
+            chosen = (s, orders[label], routes)
+        if all(r.last_turn is None for r in routes.values()):
+            break
+    solution, sequence, routes = chosen
     plan = Plan(figure.name, {p: solution[p] for p in PIECE_LETTERS})
     report = _report(plan, sequence, routes, unit, spread)
     poses = {p: _pose(p, solution[p]) for p in PIECE_LETTERS}
