@@ -439,3 +439,29 @@ def test_grading_refuses_without_the_sandbox_unless_told_unsafe(tmp_path):
     notes = [o.text for c in graded.cells for o in c.get("outputs", [])
              if o.output_type == "stream" and "WITHOUT the sandbox" in o.text]
     assert len(notes) == 3
+
+
+def test_notebook_progress_is_one_line_that_updates_itself():
+    """In a real kernel: the simulation cell's progress is one output, rewritten as the
+    run goes on (part k of n, simulated seconds, time left), and absent under nbgrader."""
+    import nbformat
+    from nbclient import NotebookClient
+
+    code = (
+        "import time\n"
+        "from somabot.grading.notebook import LiveProgress\n"
+        "live = LiveProgress(['V', 'L', 'T'], every=0.0)\n"
+        "live(0.0, 300.0, None)\n"
+        "time.sleep(0.05)\n"
+        "live(150.0, 300.0, 'part L (2/3): tray -> interim place')\n"
+    )
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(code)])
+    NotebookClient(nb, timeout=120).execute()
+    outputs = nb.cells[0].outputs
+    assert len(outputs) == 1 and outputs[0]["output_type"] == "display_data"
+    text = outputs[0]["data"]["text/plain"]
+    assert "part L (2 of 3)" in text and "150 of 300 s simulated" in text and "s left" in text
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
+        "import os\nos.environ['NBGRADER_EXECUTION'] = 'autograde'\n" + code)])
+    NotebookClient(nb, timeout=120).execute()
+    assert nb.cells[0].outputs == []

@@ -65,7 +65,7 @@ def test_fingers_cannot_reach_under_cubes():
 @given(st.sampled_from(PIECE_LETTERS), st.integers(1, 24))
 def test_routes_are_valid(piece, target):
     try:
-        route = reorient.plan_route(piece, PIECES[piece], 1, target)
+        route = reorient.stable_route(piece, PIECES[piece], 1, target)
     except PlanError as exc:
         assert "cannot rest" in str(exc) or "no sequence" in str(exc)
         return
@@ -83,10 +83,10 @@ def test_symmetry_shortens_routes():
     # The T piece has a half-turn symmetry (about its stem): some targets come sooner.
     t = PIECES["T"]
     for target in range(1, 25):
-        route = reorient.plan_route("T", t, 1, target)
+        route = reorient.stable_route("T", t, 1, target)
         assert route.final in equivalent_orientations(t, target)
     assert equivalent_orientations(t, 1) == [1, 15]
-    assert reorient.plan_route("T", t, 1, 15).steps == ()  # 15 looks like 1 for the T
+    assert reorient.stable_route("T", t, 1, 15).steps == ()  # 15 looks like 1 for the T
 
 
 def test_unstable_target_is_reported():
@@ -94,7 +94,7 @@ def test_unstable_target_is_reported():
         unstable = next(n for n in range(1, 25) if n not in reorient.stable_poses(PIECES["L"])
                         and not set(equivalent_orientations(PIECES["L"], n))
                         & set(reorient.stable_poses(PIECES["L"])))
-        reorient.plan_route("L", PIECES["L"], 1, unstable)
+        reorient.stable_route("L", PIECES["L"], 1, unstable)
 
 
 def test_orientation_of_inverts_posed():
@@ -103,3 +103,47 @@ def test_orientation_of_inverts_posed():
             cells = reorient.posed(PIECES[piece], n)
             number = reorient.orientation_of(PIECES[piece], cells)
             assert reorient.posed(PIECES[piece], number) == cells
+
+
+@given(st.sampled_from(PIECE_LETTERS), st.integers(1, 24))
+def test_route_options_are_valid_and_prefer_the_reference_tray_pose(piece, target):
+    ref = PIECES[piece]
+    stable = set(reorient.stable_poses(ref))
+    targets = set(equivalent_orientations(ref, target))
+    options = reorient.route_options(piece, ref, target)
+    starts = [r.initial == 1 for r in options]
+    assert starts == sorted(starts, reverse=True)  # from the reference pose first
+    if targets & stable:  # a pose that stands alone: some tray pose leads straight there
+        assert options and options[0].last_turn is None
+    for r in options:
+        assert r.initial in stable
+        if r.all_steps:  # carried from the tray to the interim place from above
+            assert reorient.top_grips(reorient.posed(ref, r.initial))
+        pose = r.initial
+        for step in r.all_steps:
+            assert step.initial == pose and apply(pose, step.code) == step.final
+            assert step.grip in reorient.feasible_grips(reorient.posed(ref, pose), step.code)
+            pose = step.final
+        assert pose in targets
+        assert all(s.final in stable for s in r.steps)
+        if r.last_turn is not None:
+            assert r.last_turn.code in reorient.LAST_TURN_CODES
+            assert len(r.last_turn.grip.cells) >= reorient.LAST_TURN_MIN_RUN
+            run, axis = reorient.turned_run(ref, r.last_turn)
+            assert axis in "xy" and set(run) <= reorient.posed(ref, r.last_turn.final)
+
+
+def test_a_pose_that_cannot_stand_alone_is_reached_by_a_last_turn():
+    unstable = [n for n in range(1, 25) if n not in reorient.stable_poses(PIECES["L"])]
+    assert unstable
+    for n in unstable:
+        options = reorient.route_options("L", PIECES["L"], n)
+        assert options and all(r.last_turn is not None for r in options)
+        assert all(r.final in equivalent_orientations(PIECES["L"], n) for r in options)
+
+
+def test_z_standing_on_one_end_has_no_route():
+    # Its only turn into that pose grips one cube, 1.1 units off its centre of mass.
+    standing = [n for n in range(1, 25) if n not in reorient.stable_poses(PIECES["Z"])]
+    assert standing
+    assert all(reorient.route_options("Z", PIECES["Z"], n) == () for n in standing)

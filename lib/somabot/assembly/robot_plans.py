@@ -133,27 +133,6 @@ def robot_sequence(parts: Mapping[str, Shape] | Plan, *, unit: float = DEFAULT_U
     return list(sequence) if extend(0, set()) else None
 
 
-def is_robot_sequence(parts: Mapping[str, Shape], sequence: Sequence[str], *,
-                      unit: float = DEFAULT_UNIT_MM, spread: float = DEFAULT_SPREAD_MM) -> bool:
-    """Whether ``sequence`` is one :func:`robot_sequence` could give: each part, at its
-    turn, has no part placed before it above any of its units, rests on the table or a
-    placed part, and can be grasped by the scanning rule."""
-    max_len = max_run_length(unit, spread)
-    placed: set[Cell] = set()
-    top: dict[tuple[int, int], int] = {}  # (x, y) -> highest placed z
-    for p in sequence:
-        cells = parts[p]
-        if any(top.get((x, y), -1) > z for x, y, z in cells) or not rests_on(cells, placed):
-            return False
-        _, ones, twos = projections(cells, placed)
-        if not has_grasp(ones, twos, max_len):
-            return False
-        placed |= cells
-        for x, y, z in cells:
-            top[(x, y)] = max(top.get((x, y), -1), z)
-    return len(sequence) == len(parts)
-
-
 def plan_order(plan: Plan, *, unit: float = DEFAULT_UNIT_MM,
                spread: float = DEFAULT_SPREAD_MM) -> AssemblyOrder:
     """The paper's algorithm on a plan, choosing among terminal vertices so that the

@@ -81,7 +81,7 @@ class LiveProgress:
 
     def __init__(self, sequence, stream=None, *, enabled: bool = True) -> None:
         self.stream = stream if stream is not None else sys.stderr
-        self.order = {p: k for k, p in enumerate(sequence, start=1)}
+        self.sequence = tuple(sequence)
         isatty = getattr(self.stream, "isatty", None)
         self.live = enabled and bool(isatty and isatty())
         self.t0 = time.perf_counter()
@@ -90,16 +90,10 @@ class LiveProgress:
     def __call__(self, t: float, total: float, step: str | None) -> None:
         if not self.live:
             return
-        wall = time.perf_counter() - self.t0
-        left = wall * (total - t) / t if t > 0 else float("nan")
-        part = ""
-        if step and step.startswith("part "):
-            name = step[5:].split(" ", 1)[0].rstrip(":")
-            what = step.split(": ", 1)[1] if ": " in step else ""
-            part = f"part {name} ({self.order.get(name, '?')} of {len(self.order)})"
-            part += f": {what[:48]}" if what else ""
-        eta = f", about {left:.0f} s left" if left == left else ""
-        text = f"somabot: {part or 'starting'} | {t:.0f} of {total:.0f} s simulated{eta}"
+        from somabot.pipeline.execute import progress_text
+
+        text = "somabot: " + progress_text(self.sequence, t, total, step,
+                                           time.perf_counter() - self.t0)
         pad = max(0, self.width - len(text))
         self.width = len(text)
         self.stream.write("\r" + text + " " * pad)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import os
+import time
 
 
 def grading_mode() -> str | None:
@@ -56,3 +57,32 @@ def show_run(result, *, height: int = 420) -> None:
     frame = (f'<iframe srcdoc="{escape(page)}" style="width:100%;height:{height}px;'
              'border:1px solid #ccc"></iframe>')
     display({"text/html": frame, "text/plain": "[3D replay of the run]"}, raw=True)
+
+
+class LiveProgress:
+    """A simulation's progress in a notebook: one output line that updates itself (part
+    k of n and step, simulated seconds, time left), at most twice a second. Pass it as
+    ``simulate(plan, progress=LiveProgress(plan.sequence))``; it shows nothing while
+    nbgrader runs."""
+
+    def __init__(self, sequence, *, every: float = 0.5) -> None:
+        self.sequence = tuple(sequence)
+        self.every = every
+        self.t0 = time.perf_counter()
+        self.shown = -float("inf")
+        self.handle = None
+
+    def __call__(self, t: float, total: float, step: str | None) -> None:
+        now = time.perf_counter()
+        if grading_mode() or now - self.shown < self.every:
+            return
+        from IPython.display import display
+
+        from somabot.pipeline.execute import progress_text
+
+        self.shown = now
+        text = {"text/plain": progress_text(self.sequence, t, total, step, now - self.t0)}
+        if self.handle is None:
+            self.handle = display(text, raw=True, display_id=True)
+        else:
+            self.handle.update(text, raw=True)

@@ -173,6 +173,22 @@ def step_at(lines: list[str], line: int) -> str | None:
     return None
 
 
+def progress_text(sequence, t: float, total: float, step: str | None,
+                  wall: float) -> str:
+    """One line of a simulation's progress: which part (k of n) and step, simulated
+    seconds so far and in all, and the wall time left at the pace so far (``wall``:
+    seconds of computing so far). For the progress callbacks of :func:`simulate`."""
+    order = {p: k for k, p in enumerate(sequence, start=1)}
+    part = ""
+    if step and step.startswith("part "):
+        name = step[5:].split(" ", 1)[0].rstrip(":")
+        what = step.split(": ", 1)[1] if ": " in step else ""
+        part = f"part {name} ({order.get(name, '?')} of {len(order)})"
+        part += f": {what[:48]}" if what else ""
+    eta = f", about {wall * (total - t) / t:.0f} s left" if t > 0 else ""
+    return f"{part or 'starting'} | {t:.0f} of {total:.0f} s simulated{eta}"
+
+
 def simulate(ap: AssemblyPlan, *, seed: int | None = None,
              perturb: Perturbation | None = None, progress=None) -> AssemblyRun:
     """Run the plan's program in MuJoCo and check every piece. ``progress``, if given, is

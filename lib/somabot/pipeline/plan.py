@@ -147,6 +147,9 @@ HOW_PARTS_ARRIVE = ("by codes at the interim place through poses that stand alon
                     "grasps that fit, then top-down, or with a last turn into the assembly "
                     "whose grasp grasp scanning admits there")
 
+#: Labels a reflection exchanges (A and B are mirror images of each other).
+_MIRROR = {"A": "B", "B": "A"}
+
 #: A solution's verdict in the one walk over a figure's solutions (the first reason
 #: it cannot be built, in the order the conditions are checked).
 BUILDABLE, NOT_ASSEMBLABLE = "buildable", "not assemblable"
@@ -170,9 +173,9 @@ def _last_turn_fits(piece: str, cells, placed, options, unit: float, spread: flo
 def reachable_order(solution: dict, sequence, cost: CostModel = DEFAULT_COST, *,
                     unit: float = UNIT_MM, spread: float = SPREAD_MM) -> list | None:
     """A robot sequence in which every part of the solution can be brought from the tray
-    into its place: ``sequence`` (a robot sequence of it, or of a solution symmetric to
-    it) if it serves, else one searched for with each part that needs a last turn placed
-    where the turn's grasp is admitted; ``None`` if none."""
+    into its place: ``sequence`` (a robot sequence of the solution) if it serves, else
+    one searched for with each part that needs a last turn placed where the turn's grasp
+    is admitted; ``None`` if none."""
     max_len = max_run_length(unit, spread)
     options = {p: _options(p, _pose_of_cells(p, frozenset(solution[p])), cost, max_len)
                for p in PIECE_LETTERS}
@@ -181,14 +184,9 @@ def reachable_order(solution: dict, sequence, cost: CostModel = DEFAULT_COST, *,
     turning = {p: o for p, o in options.items() if o[0].last_turn is not None}
     if not turning:
         return list(sequence)  # no grasp to check in the assembly
-    # The order of a symmetric solution, with A and B exchanged where a reflection maps
-    # one onto the other: whichever of the two is this solution's.
-    swap = {"A": "B", "B": "A"}
-    for order in (list(sequence), [swap.get(p, p) for p in sequence]):
-        if robot_plans.is_robot_sequence(solution, order, unit=unit, spread=spread):
-            routes = choose_routes(solution, order, cost, unit=unit, spread=spread)
-            if all(r is not None for r in routes.values()):
-                return order
+    routes = choose_routes(solution, sequence, cost, unit=unit, spread=spread)
+    if all(r is not None for r in routes.values()):
+        return list(sequence)
 
     def grasped(piece: str, placed) -> bool:
         return piece not in turning or _last_turn_fits(
@@ -231,18 +229,25 @@ def solution_verdicts(figure: Figure, cost: CostModel = DEFAULT_COST, *,
         return problem, verdicts, unique, orders
     rows = np.frombuffer(b"".join(labels), dtype=np.uint8).reshape(len(labels), problem.n)
     up = robot_plans.up_preserving_symmetries(problem)
-    canonical = np.sort(problem.symmetry_images(rows)[up], axis=0)[0].tolist()
-    # per class: a robot sequence (the symmetries keep it one for every member) or None
+    images = problem.symmetry_images(rows)[up]
+    first = np.argsort(images, axis=0)[0]  # which symmetry takes each to its class's key
+    canonical = images[first, np.arange(len(labels))].tolist()
+    # A reflection maps A's cells onto B's shape: the images exchange the two labels.
+    mirrored = [problem.symmetries[up[k]].reflection for k in first]
+    # per class: a robot sequence (the symmetries map it to one of every member) or None
     sequences: dict[bytes, list | None] = {}
     stands: dict[bytes, bool] = {}  # per class, judged only when it matters
-    for label, canon in zip(labels, canonical, strict=True):
+    for label, canon, mirror in zip(labels, canonical, mirrored, strict=True):
         if canon not in sequences:
             rep = problem.decode_labels(canon)
             sequences[canon] = robot_plans.robot_sequence(rep, unit=unit, spread=spread)
         if sequences[canon] is None:
             verdicts[label] = NOT_ASSEMBLABLE
-        elif (order := reachable_order(problem.decode_labels(label), sequences[canon], cost,
-                                       unit=unit, spread=spread)) is None:
+            continue
+        sequence = [_MIRROR.get(p, p) for p in sequences[canon]] if mirror else \
+            sequences[canon]
+        if (order := reachable_order(problem.decode_labels(label), sequence, cost,
+                                     unit=unit, spread=spread)) is None:
             verdicts[label] = UNREACHABLE
         else:
             if canon not in stands:

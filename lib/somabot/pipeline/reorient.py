@@ -17,8 +17,16 @@ stable locations of the object." This module supplies both for a polycube part:
 
 The route from the part's start pose to any pose that looks like its pose in the
 assembly is the cheapest path (Dijkstra with :class:`somabot.rotation.routes.CostModel`)
-in the graph of stable poses joined by feasible codes. Without these restrictions it
-would be Table 1's route; with them it can be longer, or not exist.
+in the graph of stable poses joined by feasible codes (:func:`stable_route`). Without
+these restrictions it would be Table 1's route; with them it can be longer, or not
+exist. :func:`route_options` widens it in two ways: the part may start in any stable
+pose on the tray (its reference pose first), and a pose that cannot stand alone is
+reached by a **last turn**, a code whose place is the part's place in the assembly,
+where the parts below hold it (the caller checks its grasp there, :func:`turned_run`).
+
+Words: a *pose* here is an orientation number 1-24 of the part's marked unit; the
+*tray pose* is the one it starts in; a pose is *stable* when it stands alone on a flat
+surface.
 
 Cells here are integer triples in the part's pose, with the part resting on ``z = 0``.
 """
@@ -289,7 +297,7 @@ def stable_poses(cells: Iterable[Cell]) -> list[int]:
     return [n for n in range(1, 25) if is_stable(posed(ref, n))]
 
 
-def plan_route(
+def stable_route(
     part: str,
     reference_cells: Iterable[Cell],
     initial: int,
@@ -310,32 +318,11 @@ def plan_route(
             f"part {part}: its pose in the assembly (orientation {target}) cannot rest on "
             "the interim place; it would need a support to be re-oriented into it"
         )
-    best: dict[int, float] = {initial: 0.0}
-    back: dict[int, Step] = {}
-    queue = [(0.0, 0, initial)]  # (cost, steps, pose): equal costs, fewer steps first
-    while queue:
-        c, hops, n = heapq.heappop(queue)
-        if c > best.get(n, float("inf")):
-            continue
-        if n in goal:
-            steps = []
-            while n != initial:
-                steps.append(back[n])
-                n = back[n].initial
-            return PartRoute(part, initial, targets, tuple(reversed(steps)), round(c, 6))
-        cells = posed(ref, n)
-        for code in codes():
-            m = apply(n, code)
-            if m not in stable:
-                continue
-            grips = feasible_grips(cells, code, max_len)
-            if not grips:
-                continue
-            nc = c + cost.code_cost(code)
-            if nc < best.get(m, float("inf")) - 1e-9:
-                best[m] = nc
-                back[m] = Step(code, n, m, _choose_grip(grips, cells))
-                heapq.heappush(queue, (nc, hops + 1, m))
+    best, back = _reach(tuple(ref), frozenset({initial}), cost, max_len)
+    end = _cheapest(best, back, goal, {initial})
+    if end is not None:
+        c, steps = end
+        return PartRoute(part, initial, targets, steps, c)
     raise PlanError(
         f"part {part}: no sequence of feasible one-step rotations leads from pose "
         f"{initial} to pose {target} through stable poses"
@@ -416,6 +403,17 @@ def _path(back: dict[int, Step], n: int, sources: set[int]) -> tuple[Step, ...]:
     return tuple(reversed(steps))
 
 
+def _cheapest(best: dict[int, float], back: dict[int, Step], goal: Iterable[int],
+              sources: set[int]) -> tuple[float, tuple[Step, ...]] | None:
+    """The cheapest path to a pose of ``goal`` (equal costs: fewer steps, then the lower
+    pose number), as (cost, steps); ``None`` if none is reachable."""
+    ends = sorted((best[n], len(_path(back, n, sources)), n) for n in goal if n in best)
+    if not ends:
+        return None
+    c, _, n = ends[0]
+    return round(c, 6), _path(back, n, sources)
+
+
 def turned_run(reference_cells: Iterable[Cell], step: Step
                ) -> tuple[tuple[Cell, ...], str]:
     """Where the fingers hold the part after the code of ``step``: the run's cells in
@@ -459,11 +457,10 @@ def route_options(part: str, reference_cells: Iterable[Cell], target: int,
             options.append(PartRoute(part, n, targets, (), 0.0))
         sources = frozenset(starts) & carried
         best, back = _reach(tuple(ref), sources, cost, max_len)
-        ends = sorted((c, n) for n, c in best.items() if n in targets and n not in starts)
-        if ends:
-            c, n = ends[0]
-            steps = _path(back, n, sources)
-            options.append(PartRoute(part, steps[0].initial, targets, steps, round(c, 6)))
+        end = _cheapest(best, back, [n for n in targets if n not in starts], sources)
+        if end is not None:
+            c, steps = end
+            options.append(PartRoute(part, steps[0].initial, targets, steps, c))
         turns: dict[tuple, PartRoute] = {}
         for n in sorted(best, key=lambda k: (best[k], k)):
             cells = posed(ref, n)

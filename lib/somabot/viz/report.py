@@ -18,7 +18,7 @@ from somabot.assembly.robot_plans import plan_order
 from somabot.errors import SimulationError
 from somabot.pipeline.execute import AssemblyRun
 from somabot.rotation.routes import Route
-from somabot.viz import assembly_plots, robot_plots, rotation_plots, scene3d
+from somabot.viz import assembly_plots, robot_plots, rotation_plots, scene3d, workspace_plots
 
 #: Marks a page as somabot's own, so a later run may replace it (see cli.common).
 GENERATOR = "somabot demo report"
@@ -118,8 +118,10 @@ def _routes(run: AssemblyRun) -> str:
     parts = []
     for p in run.plan.sequence:
         r = run.plan.routes[p]
-        text = (f"{p}: orientation {r.initial} &rarr; {r.final}"
-                + (f" by {', '.join(r.codes)}" if r.codes else " (no re-orientation)"))
+        text = (f"{p}: tray pose {r.initial} &rarr; {r.final}"
+                + (f" by {', '.join(r.codes)}" if r.codes else " (no re-orientation)")
+                + (f"; the last, {r.last_turn.code}, turns it on the way into the assembly"
+                   if r.last_turn else ""))
         img = ""
         if r.codes:
             img = _png(rotation_plots.plot_route(Route(tuple(r.via), tuple(r.codes), r.cost)),
@@ -157,6 +159,11 @@ def report_html(run: AssemblyRun, *, replay: bool = True) -> str:
           f"<figcaption>{s.part}, layer "
           f"{s.layer}</figcaption></figure>" for s in scans),
         "</div>",
+        "<h2>The kit: where each part starts</h2>",
+        _png(workspace_plots.plot_workspace(
+            plan.cells, {p: r.initial for p, r in run.plan.routes.items()}),
+             "the workspace from above: the tray with each part in the pose it starts in, "
+             "the interim place's pedestal and the figure's footprint at the assembly site"),
         "<h2>Re-orientation routes at the interim place</h2>", _routes(run),
         "<h2>Joint trajectories and gripper opening</h2>",
         _png(robot_plots.run_figure(run.result),

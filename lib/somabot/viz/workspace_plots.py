@@ -13,9 +13,13 @@ from somabot.pipeline.execute import COLOURS, pedestal_fixture
 from somabot.pipeline.reorient import posed
 
 
-def plot_workspace(figure_cells=None) -> Figure:
+def plot_workspace(figure_cells=None, tray_poses=None) -> Figure:
     """The layout seen from above (mm); ``figure_cells`` draws a figure's footprint at
-    the assembly site (default: the 3x3x3 cube)."""
+    the assembly site (default: the 3x3x3 cube). ``tray_poses`` (piece -> pose, e.g.
+    ``{p: r.initial for p, r in plan.routes.items()}``) draws the kit as a plan wants
+    it laid out: each part in its tray pose, the pose named where it is not the
+    reference pose (default: every part in its reference pose)."""
+    tray_poses = tray_poses or {}
     if figure_cells is None:
         figure_cells = [(x, y, 0) for x in range(3) for y in range(3)]
     u = workspace.UNIT
@@ -26,13 +30,16 @@ def plot_workspace(figure_cells=None) -> Figure:
     ax.add_patch(Circle((0, 0), 60, color="#777", zorder=1))
     ax.text(0, 0, "base", ha="center", va="center", color="white", fontsize=9, zorder=2)
     for p in PIECE_LETTERS:
-        cells = posed(sorted(PIECES[p]), workspace.TRAY_ORIENTATION)
+        pose = tray_poses.get(p, workspace.TRAY_ORIENTATION)
+        cells = posed(sorted(PIECES[p]), pose)
         origin = workspace.tray_place(p, cells).origin
-        for c in cells:
+        top = max(c[2] for c in cells)
+        for c in sorted(cells, key=lambda c: c[2]):  # seen from above: upper cubes last
             x, y, _ = workspace.cell_position(origin, c)
             ax.add_patch(Rectangle((x - u / 2, y - u / 2), u, u, facecolor=COLOURS[p],
-                                   edgecolor="black", linewidth=0.5, zorder=3))
-        ax.text(origin[0], origin[1] - 28, p, ha="center", fontsize=10, zorder=4)
+                                   edgecolor="black", linewidth=0.5 + c[2], zorder=3 + c[2]))
+        name = p if pose == workspace.TRAY_ORIENTATION else f"{p} (pose {pose})"
+        ax.text(origin[0], origin[1] - 28, name, ha="center", fontsize=10, zorder=4 + top)
     ped = pedestal_fixture()
     ax.add_patch(Rectangle((ped.center[0] - ped.size[0] / 2, ped.center[1] - ped.size[1] / 2),
                            ped.size[0], ped.size[1], facecolor="#c9b18f", edgecolor="black",
