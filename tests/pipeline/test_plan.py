@@ -230,3 +230,18 @@ def test_one_walk_counts_and_chooses_as_judging_every_solution_alone(name):
 def test_one_walk_refusals_count_each_reason(name, reason):
     with pytest.raises(PlanError, match=reason):
         plan_assembly(builtin_figure(name))
+
+
+@pytest.mark.parametrize("name", ["cube", "skyscraper", "tower"])
+def test_the_walks_orders_are_robot_sequences_of_their_own_solutions(name):
+    """The order a solution is judged buildable in is one of its own (a symmetric
+    solution's order, mapped: under a reflection A and B exchange shapes)."""
+    from somabot.assembly import robot_plans
+    from somabot.assembly.figures import Plan
+    from somabot.pipeline.plan import solution_verdicts
+
+    problem, _, _, orders = solution_verdicts(builtin_figure(name))
+    assert orders
+    for label in sorted(orders)[::7]:
+        solution = problem.decode_labels(label)
+        robot_plans.plan_report(Plan(name, solution), orders[label])  # raises if not
