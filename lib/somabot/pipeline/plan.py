@@ -60,19 +60,24 @@ def _options(piece: str, target_pose: int, cost: CostModel,
 
 
 @cache
-def _turned_run(piece: str, step) -> tuple[tuple, str]:
-    return turned_run(PIECES[piece], step)
+def _grasp_in_place(piece: str, step, cells: frozenset) -> tuple[str, tuple] | None:
+    """The grasp of a last turn, followed into the part's place ``cells``: (axis,
+    squares) as grasp scanning names a candidate; ``None`` if its run is not in the
+    part's top layer there (scanning only looks at that layer)."""
+    run, axis = turned_run(PIECES[piece], step)
+    mins = [min(c[i] for c in cells) for i in range(3)]
+    top = max(c[2] for c in cells)
+    placed = [(x + mins[0], y + mins[1], z + mins[2]) for x, y, z in run]
+    if any(c[2] != top for c in placed):
+        return None
+    return axis, tuple(sorted((c[0], c[1]) for c in placed))
 
 
 def _turn_fits(piece: str, route: PartRoute, cells, candidates: set) -> bool:
     """Whether the last turn's grasp, followed into the assembly, is one that grasp
     scanning admits there (``candidates``: (axis, squares) of the scan)."""
-    run, axis = _turned_run(piece, route.last_turn)
-    mins = np.min(np.array(sorted(cells)), axis=0)
-    top = max(c[2] for c in cells)
-    placed = [tuple(int(v) for v in np.array(c) + mins) for c in run]
-    return (all(c[2] == top for c in placed)
-            and (axis, tuple(sorted((c[0], c[1]) for c in placed))) in candidates)
+    grasp = _grasp_in_place(piece, route.last_turn, frozenset(cells))
+    return grasp is not None and grasp in candidates
 
 
 def choose_routes(solution: dict, sequence, cost: CostModel = DEFAULT_COST, *,

@@ -65,8 +65,12 @@ MAX_TURN_LEVER = 0.8
 
 def posed(cells: Iterable[Cell], number: int) -> frozenset[Cell]:
     """The part's cells in orientation ``number``, resting on z = 0 at the origin corner."""
-    arr = np.array(sorted(cells)) @ orientation(number).matrix
-    return normalize(arr)
+    return _posed(tuple(sorted(cells)), number)
+
+
+@cache
+def _posed(cells: tuple[Cell, ...], number: int) -> frozenset[Cell]:
+    return normalize(np.array(cells) @ orientation(number).matrix)
 
 
 def _hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
@@ -346,6 +350,14 @@ def top_grips(cells: Iterable[Cell], max_len: int = MAX_RUN) -> list[Grip]:
 LAST_TURN_CODES = tuple(c for c in codes() if code_manipulation(c).place_axis == (0, 0, -1))
 
 
+@cache
+def _tray_poses(ref: tuple[Cell, ...], max_len: int) -> tuple[frozenset[int], frozenset[int]]:
+    """The part's stable poses, and those of them the arm can carry from the tray to the
+    interim place (from above, without turning the part)."""
+    stable = frozenset(stable_poses(ref))
+    return stable, frozenset(n for n in stable if top_grips(posed(ref, n), max_len))
+
+
 #: Shortest run of cubes a last turn may hold: on one cube the pads let the part slip
 #: during the turn or the carry (in MuJoCo: 8-9 mm, the part dropped, in 2 of 6 figures).
 LAST_TURN_MIN_RUN = 2
@@ -368,7 +380,7 @@ def _reach(ref: tuple[Cell, ...], sources: frozenset[int], cost: CostModel,
     ``sources`` (cost 0 each) by feasible codes at the interim place; equal costs go to
     fewer steps (Dijkstra). Cached: it does not depend on where the part must go (treat
     the dictionaries as read-only)."""
-    stable = set(stable_poses(ref))
+    stable, _ = _tray_poses(ref, max_len)
     best = {n: 0.0 for n in sources}
     back: dict[int, Step] = {}
     queue = [(0.0, 0, n) for n in sorted(best)]
@@ -443,10 +455,8 @@ def route_options(part: str, reference_cells: Iterable[Cell], target: int,
     (:func:`turned_run`). Empty if the part can reach its pose in no way."""
     ref = sorted(reference_cells)
     targets = tuple(equivalent_orientations(ref, target))
-    stable = set(stable_poses(ref))
+    stable, carried = _tray_poses(tuple(ref), max_len)
     options: list[PartRoute] = []
-    # Poses the arm can bring to the interim place: from above, without turning them.
-    carried = {n for n in stable if top_grips(posed(ref, n), max_len)}
     others = sorted(stable - {reference})
     for starts in ([reference] if reference in stable else [], others):
         if not starts:
