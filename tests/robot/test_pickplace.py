@@ -9,7 +9,7 @@ from somabot.errors import KinematicsError
 from somabot.robot import kinematics as K
 from somabot.robot.language import ProgramBuilder
 from somabot.robot.pickplace import add_pick_and_place, carry_roll, roll_for_closing
-from somabot.robot.trajectory import plan
+from somabot.robot.trajectory import trajectory_of
 
 
 @pytest.mark.parametrize("x, y", [(300, -173.2), (300, 173.2), (250, 0), (-100, 300)])
@@ -36,7 +36,7 @@ def test_generated_program_plans():
     add_pick_and_place(b, "P2", (300, 173.2, 10, -90, -30), (330, 0, 45, -90, 0))
     prog = b.build()
     assert sum(s.text() == "CLOSE" for s in prog.statements) == 2
-    tr = plan(prog)
+    tr = trajectory_of(prog)
     assert tr.duration > 10
 
 

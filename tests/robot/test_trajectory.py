@@ -7,7 +7,7 @@ from somabot.errors import KinematicsError
 from somabot.robot import kinematics as K
 from somabot.robot.language import parse
 from somabot.robot.rotate import rotation_program, wrist_angles
-from somabot.robot.trajectory import plan
+from somabot.robot.trajectory import trajectory_of
 from somabot.rotation.gripper import code_rotation, codes
 from somabot.workcell import HOME
 
@@ -26,7 +26,7 @@ MOVE HOME
 
 def test_set_points_are_smooth_and_reach_the_targets():
     prog = parse(PROGRAM)
-    tr = plan(prog, dt=0.005)
+    tr = trajectory_of(prog, dt=0.005)
     assert tr.joints.shape == (len(tr.t), 5)
     # No jumps: joint steps stay small and velocities bounded.
     assert np.abs(np.diff(tr.joints, axis=0)).max() < 1.0
@@ -50,7 +50,7 @@ def test_set_points_are_smooth_and_reach_the_targets():
 
 
 def test_movel_keeps_the_tcp_on_a_straight_line():
-    tr = plan(parse(PROGRAM))
+    tr = trajectory_of(parse(PROGRAM))
     seg = next(s for s in tr.segments if s.kind == "movel")
     k0, k1 = int(round(seg.t0 / tr.dt)), int(round(seg.t1 / tr.dt))
     pts = np.array([K.forward(q).position for q in tr.joints[k0:k1 + 1]])
@@ -65,7 +65,7 @@ def test_movel_keeps_the_tcp_on_a_straight_line():
 def test_unreachable_position_names_line_and_position():
     prog = parse("DEFPOS FAR = XYZ 700 0 10 -90 0\nOPEN\nMOVE FAR\n")
     with pytest.raises(KinematicsError, match=r"line 3: position FAR: target \(X 700\.0"):
-        plan(prog)
+        trajectory_of(prog)
 
 
 def test_straight_line_through_a_limit_is_refused():
@@ -74,7 +74,7 @@ def test_straight_line_through_a_limit_is_refused():
     prog = parse("DEFPOS V = XYZ 330 0 105 -90 0\nDEFPOS H = XYZ 330 0 105 0 0\n"
                  "MOVE V\nMOVEL H\n")
     with pytest.raises(KinematicsError, match=r"line 4: MOVEL H: the straight line leaves"):
-        plan(prog)
+        trajectory_of(prog)
 
 
 @pytest.mark.parametrize("code", codes())
@@ -85,7 +85,7 @@ def test_rotation_program_turns_the_gripper_by_the_codes_rotation(code):
     turn = K.tool_rotation(0, p1, r1) @ K.tool_rotation(0, p0, r0).T
     assert np.allclose(turn, g.T, atol=1e-12)
     prog = rotation_program(code)
-    tr = plan(prog)  # every pose reachable, every straight line within limits
+    tr = trajectory_of(prog)  # every pose reachable, every straight line within limits
     assert tr.duration < 15
 
 
@@ -102,11 +102,11 @@ def test_a_program_longer_than_an_hour_is_refused():
     from somabot.errors import ProgramError
 
     with pytest.raises(ProgramError, match=r"line 2: the program would run 5001 s"):
-        plan(parse("OPEN\nDELAY 5000\n"))
+        trajectory_of(parse("OPEN\nDELAY 5000\n"))
 
 
 def test_an_absurd_move_duration_is_refused_before_sampling():
     from somabot.errors import ProgramError
 
     with pytest.raises(ProgramError, match=r"line 2: the program would run"):
-        plan(parse("DEFPOS P = JOINTS 0 0 0 0 0\nMOVE P 1e9\n"))
+        trajectory_of(parse("DEFPOS P = JOINTS 0 0 0 0 0\nMOVE P 1e9\n"))

@@ -193,7 +193,7 @@ def _linear_samples(
     return out
 
 
-def plan(
+def trajectory_of(
     program: Program,
     *,
     start: tuple[float, ...] = HOME,
@@ -208,16 +208,16 @@ def plan(
     straight-line path is out of reach, :class:`ProgramError` for an undefined position.
     """
     if not isinstance(program, Program):
-        raise ProgramError(f"plan() needs a parsed Program, got {type(program).__name__}")
+        raise ProgramError(f"trajectory_of() needs a parsed Program, got {type(program).__name__}")
     try:
-        return _plan(program, start, start_opening, dt, speed)
+        return _sample(program, start, start_opening, dt, speed)
     except (KinematicsError, ProgramError) as exc:
         if program.source:  # name the file, as every parser error does
             raise type(exc)(f"{program.source}: {exc}") from None
         raise
 
 
-def _plan(program: Program, start, start_opening: float, dt: float, speed: float) -> Trajectory:
+def _sample(program: Program, start, start_opening: float, dt: float, speed: float) -> Trajectory:
     if not (dt > 0 and speed > 0):
         raise ProgramError(f"dt and speed must be positive, got dt={dt}, speed={speed}")
     kinematics.check_limits(start, target="the start pose")

@@ -1,6 +1,6 @@
 """Execute a robot program in MuJoCo, record every body's pose, and verify what happened.
 
-:func:`execute` plans the program's set-points (:mod:`somabot.robot.trajectory`), drives
+:func:`execute` samples the program's set-points (:mod:`somabot.robot.trajectory`), drives
 the position actuators with them (100 Hz set-points with velocity feed-forward, 1 ms
 physics), and records the pose of every body at ``record_dt``. The gripper holds parts by
 contact friction only.
@@ -32,7 +32,7 @@ from somabot import workcell
 from somabot.errors import InputError, SimulationError
 from somabot.robot import kinematics
 from somabot.robot.language import Close, Open, Program
-from somabot.robot.trajectory import Trajectory, plan
+from somabot.robot.trajectory import Trajectory, trajectory_of
 from somabot.rotation.orientations import from_quaternion, nearest
 from somabot.sim import model
 from somabot.sim.scene import Scene, check
@@ -444,7 +444,7 @@ def execute(
     if perturb is not None:
         scene = perturb_scene(scene, perturb, seed)
     record_dt = record_dt or (0.05 if fast_mode() else 0.02)
-    traj = plan(program, dt=CONTROL_DT, speed=speed)
+    traj = trajectory_of(program, dt=CONTROL_DT, speed=speed)
     m = model.build_scene(scene, timestep=timestep, sleep=sleep)
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
