@@ -1,12 +1,12 @@
 """Which built-in figures the robot assembles in MuJoCo, and how robustly (run by hand).
 
     python benchmarks/bench_figures.py                # every built-in figure, once
-    python benchmarks/bench_figures.py --seeds 12     # and the cube over 12 perturbed starts
+    python benchmarks/bench_figures.py --seeds 3      # and each over 3 perturbed starts
 
 For each figure: planned or not (with the reason), success, the largest position and
-angle error over its pieces, simulated and wall seconds. With ``--seeds N`` the cube is
-run N more times with every start pose perturbed (+-2 mm, +-3 deg) and the success rate
-is printed. These are the numbers quoted in the README.
+angle error over its pieces, simulated and wall seconds. With ``--seeds N`` each figure
+is run N more times with every start pose perturbed (+-2 mm, +-3 deg) and the success
+rate is printed. These are the numbers quoted in the README.
 """
 
 from __future__ import annotations
@@ -35,9 +35,11 @@ def _line(name: str, run) -> tuple[bool, str]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("figures", nargs="*", help="figure names (default: all built-in)")
-    ap.add_argument("--seeds", type=int, default=0, help="perturbed runs of the cube")
+    ap.add_argument("--seeds", type=int, default=0,
+                    help="perturbed runs of each figure (start poses +-2 mm, +-3 deg)")
     args = ap.parse_args()
-    planned = assembled = 0
+    planned = assembled = runs = wins = 0
+    worst = (0.0, 0.0)
     for name in args.figures or figure_names():
         try:
             plan = plan_assembly(builtin_figure(name))
@@ -48,16 +50,18 @@ def main() -> None:
         ok, text = _line(name, simulate(plan))
         assembled += ok
         print(text, flush=True)
+        for seed in range(args.seeds):
+            run = simulate(plan, seed=seed, perturb=Perturbation(2.0, 3.0))
+            ok, text = _line(f"{name} seed {seed}", run)
+            runs, wins = runs + 1, wins + ok
+            pieces = run.to_dict()["pieces"]
+            worst = max(worst, (max(p["position_error_mm"] for p in pieces),
+                                max(p["angle_error_deg"] for p in pieces)))
+            print("  " + text, flush=True)
     print(f"assembled {assembled} of {planned} figures with a buildable plan")
     if args.seeds:
-        cube = plan_assembly(builtin_figure("cube"))
-        wins = 0
-        for seed in range(args.seeds):
-            ok, text = _line(f"cube seed {seed}", simulate(cube, seed=seed,
-                                                          perturb=Perturbation(2.0, 3.0)))
-            wins += ok
-            print(text, flush=True)
-        print(f"perturbed cube: {wins} of {args.seeds} seeds assembled")
+        print(f"perturbed starts: {wins} of {runs} runs assembled (worst piece "
+              f"{worst[0]:.2f} mm, {worst[1]:.2f} deg)")
 
 
 if __name__ == "__main__":
