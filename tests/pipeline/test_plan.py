@@ -245,3 +245,20 @@ def test_the_walks_orders_are_robot_sequences_of_their_own_solutions(name):
     for label in sorted(orders)[::7]:
         solution = problem.decode_labels(label)
         robot_plans.plan_report(Plan(name, solution), orders[label])  # raises if not
+
+
+def test_a_plan_says_which_tray_pose_each_part_starts_in():
+    from pathlib import Path
+
+    from somabot.assembly.figures import load_figure
+    from somabot.pipeline.execute import tray_scene
+    from somabot.pipeline.plan import plan_of
+    from somabot.rotation.orientations import orientation, quaternion
+
+    ap = plan_of(load_figure(Path(__file__).parent / "cube_tray_pose.txt"))
+    data = ap.to_dict()
+    poses = {r["part"]: r["from"] for r in data["routes"]}
+    assert poses["L"] != 1 and set(poses.values()) - {poses["L"]} == {1}
+    assert {p: t["pose"] for p, t in data["workspace"]["tray"].items()} == poses
+    assert tray_scene(ap).part("L").quaternion == tuple(
+        quaternion(orientation(poses["L"]).matrix))

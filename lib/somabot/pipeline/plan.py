@@ -125,7 +125,7 @@ class AssemblyPlan:
             "figure": self.figure,
             "poses": {p: self.orientations[p] for p in self.sequence},
             "routes": [self.routes[p].to_dict() for p in self.sequence],
-            "workspace": workspace.layout(),
+            "workspace": workspace.layout({p: r.initial for p, r in self.routes.items()}),
         }
 
 

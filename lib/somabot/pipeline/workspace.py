@@ -15,7 +15,9 @@ ring the arm reaches with a vertical gripper at the carrying height (radius abou
                   |     V L T Z A B P
 
 Each piece starts in the tray in its *reference pose* (orientation 1 of its marked unit,
-the cells of :data:`somabot.assembly.pieces.PIECES`), which is stable for all seven.
+the cells of :data:`somabot.assembly.pieces.PIECES`), which is stable for all seven,
+unless the plan starts it in another stable pose (a part that cannot be brought into
+its place from the reference pose; :func:`somabot.pipeline.reorient.route_options`).
 A part stands at a place by the centre of its cells' bounding box in x and y (its
 lowest layer on the surface), except at the interim place, where its front column (the
 cubes nearest the base, which a horizontal gripper holds) is centred on the pedestal's
@@ -38,7 +40,7 @@ UNIT = workcell.UNIT
 TRAY_SLOTS: dict[str, tuple[float, float]] = {
     p: (-25.0 - 16.0 * k, 350.0) for k, p in enumerate(PIECE_LETTERS)
 }
-#: Start pose of every piece in the tray (orientation number).
+#: Start pose of a piece in the tray (orientation number), where its plan allows.
 TRAY_ORIENTATION = 1
 
 #: Assembly site: (base angle deg, radius mm) of the figure's footprint centre.
@@ -101,12 +103,15 @@ def cell_position(origin: tuple[float, float, float], cell) -> tuple[float, floa
     return tuple(origin[i] + cell[i] * UNIT for i in range(3))
 
 
-def layout() -> dict:
-    """The layout as plain data (for reports and pictures)."""
+def layout(tray_poses: dict[str, int] | None = None) -> dict:
+    """The layout as plain data (for reports and pictures); ``tray_poses`` (piece ->
+    pose) are the poses a plan starts the parts in (default: the reference pose)."""
+    tray_poses = tray_poses or {}
     return {
         "unit_mm": UNIT,
         "tray": {p: {"angle_deg": TRAY_SLOTS[p][0], "radius_mm": TRAY_SLOTS[p][1],
-                     "xy_mm": list(polar(*TRAY_SLOTS[p])), "pose": TRAY_ORIENTATION}
+                     "xy_mm": list(polar(*TRAY_SLOTS[p])),
+                     "pose": tray_poses.get(p, TRAY_ORIENTATION)}
                  for p in PIECE_LETTERS},
         "interim": {"grasp_line_x_mm": INTERIM_GRASP_X, "y_mm": INTERIM_Y,
                     "pedestal_top_mm": PEDESTAL_TOP},
