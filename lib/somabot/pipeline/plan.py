@@ -9,7 +9,7 @@ A solution of the figure is **buildable** by the robot when
    (:func:`somabot.pipeline.reorient.route_options`): by one-step rotations at the
    interim place through poses that stand alone, with grasps that fit, then top-down;
    or, for a pose that cannot stand alone, with a last turn that ends in the assembly,
-   whose grasp grasp scanning admits there with the parts placed before it
+   whose grasp the scanning rule admits there with the parts placed before it
    (:func:`reachable_order`, :func:`choose_routes`). Each part starts in its reference
    pose where that works, else in another stable tray pose the planner picks, and
 3. every part stands stably where it is placed: its centre of mass lies over the hull
@@ -150,7 +150,7 @@ def _stands(solution: dict) -> bool:
 #: How a part can get from the tray into its pose in the assembly (said in refusals).
 HOW_PARTS_ARRIVE = ("by codes at the interim place through poses that stand alone, with "
                     "grasps that fit, then top-down, or with a last turn into the assembly "
-                    "whose grasp grasp scanning admits there")
+                    "whose grasp the scanning rule admits there")
 
 #: Labels a reflection exchanges (A and B are mirror images of each other).
 _MIRROR = {"A": "B", "B": "A"}
@@ -221,7 +221,8 @@ def solution_verdicts(figure: Figure, cost: CostModel = DEFAULT_COST, *,
     judged once per class of such symmetric solutions; reachability depends on each
     part's pose and is judged per solution (from cached routes per piece and pose).
     A part whose pose cannot stand alone is reachable only by a last turn into the
-    assembly, whose grasp is checked there, in the class's robot sequence.
+    assembly, whose grasp is checked there: in the class's robot sequence (mapped to
+    the solution), else in an order searched for it (:func:`reachable_order`).
     Returns ``(problem, {label string: verdict}, unique, {label string: sequence})``,
     the last for the buildable solutions."""
     max_run_length(unit, spread)  # bad unit or spread: a clear error before the search

@@ -31,7 +31,7 @@ from somabot.assembly.pieces import PIECES
 from somabot.errors import PlanError
 from somabot.pipeline import workspace
 from somabot.pipeline.plan import AssemblyPlan
-from somabot.pipeline.reorient import Grip, posed, straight_runs, top_grips
+from somabot.pipeline.reorient import Grip, grip_preference, posed, straight_runs, top_grips
 from somabot.robot import kinematics
 from somabot.robot.language import ProgramBuilder
 from somabot.robot.motions import (
@@ -305,7 +305,7 @@ def _carry_grip(grip: Grip, cells) -> Grip:
         return grip
     if not tops:  # route_options only starts routes from poses that have one
         raise PlanError(f"no grip from above on the part in cells {sorted(cells)}")
-    return min(tops, key=lambda g: (round(g.lever(cells), 6), -len(g.cells), g.cells))
+    return min(tops, key=grip_preference(cells))
 
 
 def _turned(step, cells) -> dict:

@@ -290,9 +290,14 @@ class PartRoute:
         }
 
 
+def grip_preference(cells):
+    """The sort key of grips on a part with these cells, best first: nearest the part's
+    centre of mass, then the longest run."""
+    return lambda g: (round(g.lever(cells), 6), -len(g.cells), g.cells)
+
+
 def _choose_grip(grips: list[Grip], cells) -> Grip:
-    """Prefer the grip nearest the part's centre of mass, then the longest run."""
-    return min(grips, key=lambda g: (round(g.lever(cells), 6), -len(g.cells), g.cells))
+    return min(grips, key=grip_preference(cells))
 
 
 def stable_poses(cells: Iterable[Cell]) -> list[int]:
@@ -481,8 +486,7 @@ def route_options(part: str, reference_cells: Iterable[Cell], target: int,
                 # grips across two cubes or more (one cube's pads let it slip: measured)
                 grips = [g for g in _grips(cells, code, max_len)
                          if len(g.cells) >= LAST_TURN_MIN_RUN]
-                for grip in sorted(grips, key=lambda g: (round(g.lever(cells), 6),
-                                                         -len(g.cells), g.cells)):
+                for grip in sorted(grips, key=grip_preference(cells)):
                     step = Step(code, n, apply(n, code), grip)
                     key = turned_run(ref, step)
                     c = round(best[n] + cost.code_cost(code), 6)
