@@ -262,3 +262,25 @@ def test_a_plan_says_which_tray_pose_each_part_starts_in():
     assert {p: t["pose"] for p, t in data["workspace"]["tray"].items()} == poses
     assert tray_scene(ap).part("L").quaternion == tuple(
         quaternion(orientation(poses["L"]).matrix))
+
+
+def test_a_last_turn_pauses_above_the_assembly_before_lowering_the_part():
+    """The part hangs off its centre of mass after the carry: it is let come to rest
+    before it goes down between its neighbours (throne's A caught on B without)."""
+    from pathlib import Path
+
+    from somabot.assembly.figures import load_figure
+    from somabot.pipeline.plan import plan_of
+    from somabot.pipeline.program import LAST_TURN_SETTLE
+
+    ap = plan_of(load_figure(Path(__file__).parent / "cube_last_turn.txt"))
+    lines = write_program(ap).text.splitlines()
+    start = next(k for k, line in enumerate(lines) if "by its last turn" in line)
+    step = lines[start:next(k for k in range(start + 1, len(lines))
+                            if lines[k].startswith("; part ") or lines[k] == "MOVE HOME")]
+    commands = [line for line in step if line and not line.startswith(";")]
+    release = max(k for k, line in enumerate(commands) if line.startswith("OPEN"))
+    # ... DELAY, the straight line down onto the place, the OPEN that lets it go
+    assert commands[release - 2:release] == [f"DELAY {LAST_TURN_SETTLE:g}",
+                                             commands[release - 1]], step
+    assert commands[release - 1].startswith("MOVEL AT"), step

@@ -60,6 +60,9 @@ TURN_RISE = 40.0
 FINGER_CLEARANCE = 14.0
 #: Lift (mm) of the grasp point above its higher resting height before a turn.
 TURN_LIFT = 60.0
+#: Pause (s) above the assembly before a part that came by a last turn is lowered in: it
+#: hangs from a grip off its centre of mass and swings after the carry.
+LAST_TURN_SETTLE = 1.0
 
 
 def _direction_deg(v) -> float:
@@ -355,7 +358,7 @@ def _last_turn(w: _Writer, part: str, step, cells, origin, target_cells, final_o
     cl = w.via("UP", x1, y1, z1 + RETREAT, DOWN_PITCH, r_place, linear=True)
     pick_and_place(w.b, approach=[*b0, a], pick=pk, lift=lf, carry=[tn, u0, u1], place=pl,
                    leave=[cl, Via(u1.name, u1.pose, True)],
-                   opening=opening(len(step.grip.cells)),
+                   opening=opening(len(step.grip.cells)), settle=LAST_TURN_SETTLE,
                    released=w.released(part, step.final, final_origin))
 
 

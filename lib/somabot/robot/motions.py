@@ -87,11 +87,13 @@ def pick_and_place(
     leave: Sequence[Via],
     opening: float = kinematics.GRIPPER_MAX,
     hold: float | None = None,
+    settle: float | None = None,
     released: Callable[[int], None] | None = None,
 ) -> ProgramBuilder:
     """Append one pick-and-place: ``OPEN opening``, the ``approach`` waypoints, a straight
     line onto ``pick``, ``CLOSE`` (and ``DELAY hold``), a straight ``lift``, the
-    ``carry`` waypoints, a straight line onto ``place``, ``OPEN opening``, the ``leave``
+    ``carry`` waypoints (and ``DELAY settle``: a part swinging from the carry comes to
+    rest), a straight line onto ``place``, ``OPEN opening``, the ``leave``
     waypoints. ``place`` is where the gripper lets go (include
     :data:`PLACE_CLEARANCE`); ``released(line)`` is told the line of that ``OPEN``."""
     _define(b, [*approach, pick, lift, *carry, place, *leave])
@@ -105,6 +107,8 @@ def pick_and_place(
     _go(b, Via(lift.name, lift.pose, True))
     for via in carry:
         _go(b, via)
+    if settle:
+        b.delay(settle)
     _go(b, Via(place.name, place.pose, True))
     b.open(opening)
     if released is not None:
