@@ -310,27 +310,7 @@ def test_checks_in_reads_only_literal_checks():
     assert checks_in("this is not python (") == []
 
 
-CHAIR = """
-VPP
-VVP
-ABB
-
-LZP
-LAB
-AAB
-
-LZZ
-...
-...
-
-LTZ
-...
-...
-
-TTT
-...
-...
-"""
+CHAIR = (Path(__file__).resolve().parents[1] / "assembly" / "plans" / "chair.txt").read_text()
 
 
 def test_plan_faults_accepts_a_buildable_plan_and_names_every_fault():

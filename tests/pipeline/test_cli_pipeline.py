@@ -119,7 +119,7 @@ def test_plan_refuses_a_missing_program_folder_first(capsys, tmp_path):
     assert code == 2 and out == "" and "does not exist" in err
 
 
-CHAIR = "VPP\nVVP\nABB\n\nLZP\nLAB\nAAB\n\nLZZ\n...\n...\n\nLTZ\n...\n...\n\nTTT\n...\n...\n"
+CHAIR = (Path(__file__).resolve().parents[1] / "assembly" / "plans" / "chair.txt").read_text()
 
 
 def test_plan_builds_a_plan_file_as_drawn(capsys, tmp_path):

@@ -1,5 +1,7 @@
 """Planning a whole assembly: counts, stability of the chosen plan, the robot program."""
 
+from pathlib import Path
+
 import pytest
 
 from somabot.assembly.exact_cover import first_solution
@@ -85,27 +87,7 @@ def test_plan_for_reports_every_fault():
 # The chair of the unit-3 checker's tests: stackable and graspable, but its Z stands on
 # one end, a pose it cannot be turned into (its only grip holds one cube, far off its
 # centre of mass).
-CHAIR = """
-VPP
-VVP
-ABB
-
-LZP
-LAB
-AAB
-
-LZZ
-...
-...
-
-LTZ
-...
-...
-
-TTT
-...
-...
-"""
+CHAIR = (Path(__file__).resolve().parents[1] / "assembly" / "plans" / "chair.txt").read_text()
 
 
 def _plan_for_text(text: str, name: str = "your plan"):
