@@ -168,10 +168,10 @@ def _pose_of_cells(piece: str, cells: frozenset) -> int:
     return _pose(piece, cells)
 
 
-def _last_turn_fits(piece: str, cells, placed, options, unit: float, spread: float) -> bool:
+def _last_turn_fits(piece: str, cells, placed, options, max_len: int) -> bool:
     """Whether one of a piece's last-turn routes has a grasp that grasp scanning admits
     with ``placed`` (cells) before it."""
-    candidates = candidate_runs(cells, placed, max_run_length(unit, spread))
+    candidates = candidate_runs(cells, placed, max_len)
     return any(_turn_fits(piece, r, cells, candidates) for r in options)
 
 
@@ -195,7 +195,7 @@ def reachable_order(solution: dict, sequence, cost: CostModel = DEFAULT_COST, *,
 
     def grasped(piece: str, placed) -> bool:
         return piece not in turning or _last_turn_fits(
-            piece, solution[piece], placed, turning[piece], unit, spread)
+            piece, solution[piece], placed, turning[piece], max_len)
 
     # Placing more parts first only takes grasps away: a turn whose grasp does not fit
     # with only the parts below its part placed fits in no order.

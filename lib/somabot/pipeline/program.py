@@ -31,7 +31,14 @@ from somabot.assembly.pieces import PIECES
 from somabot.errors import PlanError
 from somabot.pipeline import workspace
 from somabot.pipeline.plan import AssemblyPlan
-from somabot.pipeline.reorient import Grip, grip_preference, posed, straight_runs, top_grips
+from somabot.pipeline.reorient import (
+    Grip,
+    grip_preference,
+    posed,
+    straight_runs,
+    top_grips,
+    turned,
+)
 from somabot.robot import kinematics
 from somabot.robot.language import ProgramBuilder
 from somabot.robot.motions import (
@@ -250,38 +257,42 @@ def _squeeze(w: _Writer, part: str, orient: int, cells, origin, axis: int) -> No
             released=w.released(part, orient, origin))
 
 
-def _code_step(w: _Writer, part: str, step, cells, origin, ref):
-    """One code at the interim place. Returns the part's new origin and cells."""
+@dataclass(frozen=True)
+class _Turn:
+    """A code at the interim place as far as its turn: the waypoints that grasp the part,
+    lift it clear of the pedestal and turn the gripper, and where the code would set the
+    part down again (its TCP there, and the part's origin)."""
+
+    approach: list
+    pick: Via
+    lift: Via
+    turn: Via
+    rest: np.ndarray  # TCP (mm) where the turned part would rest on the interim place
+    rest_origin: tuple
+    wrist: tuple[float, float]  # pitch and roll (deg) after the turn
+    after: dict  # each cell of the part -> its cell in the new pose
+    extent: int  # the part's largest extent, in units
+
+
+def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells) -> _Turn:
+    """Grasp as the code's first symbol says, lift, pitch and roll as the others say."""
     m = code_manipulation(step.code)
     (p0, r0), (p1, r1) = wrist_angles(step.code)
-    cells_w = _cells_world(origin, cells)
-    tcp0 = _centre(cells_w[c] for c in step.grip.cells)
-    # where the part's cubes go: the new orientation resting at the interim place
-    new_cells = posed(ref, step.final)
-    new_origin = workspace.interim_place(new_cells).origin
-    after = _turned(step, cells)
+    after = turned(cells, step.code)
     if set(after.values()) != set(new_cells):  # the gripper model and the poses disagree
         raise AssertionError(f"part {part}: code {step.code} does not take orientation "
-                             f"{step.initial} "
-                             f"to orientation {step.final}")
-    new_w = _cells_world(new_origin, new_cells)
-    tcp1 = _centre(new_w[after[c]] for c in step.grip.cells)
+                             f"{step.initial} to orientation {step.final}")
+    x0, y0, z0 = _centre(_cells_world(origin, cells)[c] for c in step.grip.cells)
+    rest_origin = workspace.interim_place(new_cells).origin
+    new_w = _cells_world(rest_origin, new_cells)
+    rest = _centre(new_w[after[c]] for c in step.grip.cells)
+    x1, y1, z1 = rest
     extent = max(max(c[i] for c in cells) - min(c[i] for c in cells) for i in range(3))
-    x0, y0, z0 = tcp0
-    x1, y1, z1 = tcp1
     # Lift so the part clears the pedestal before and after the turn (a joint-space turn
     # dips the part ~40 mm mid-way), but no higher than the arm reaches in both poses.
     zl = _highest_reachable([(x0, y0, p0, r0), (x1, y1, p1, r1)], max(z0, z1) + TURN_LIFT,
                             max(z0, z1) + 20)
     za0 = _highest_reachable([(x0, y0, p0, r0)], z0 + APPROACH + extent * UNIT, z0 + 20)
-    za1 = _highest_reachable([(x1, y1, p1, r1)], z1 + APPROACH + extent * UNIT, z1 + 20)
-    w.comment(
-        f"part {part}: code {step.code} at the interim place, orientation {step.initial} -> "
-        f"{step.final}: grasp {'horizontal' if m.grasp_axis[2] == 0 else 'from above'} "
-        f"on {len(step.grip.cells)} cube(s), turn the gripper "
-        f"{'to horizontal' if m.place_axis[2] == 0 else 'vertical'}, roll "
-        f"{90 * m.roll_quarters:+d} deg"
-    )
     # A horizontal gripper is turned to and from vertical well behind and above the
     # part: turned right above it, it would sweep its fingers through the part.
     b0 = [_behind(w, x0, y0, za0, r0)] if m.grasp_axis[2] == 0 else []
@@ -289,14 +300,33 @@ def _code_step(w: _Writer, part: str, step, cells, origin, ref):
     pk = w.via("PICK", x0, y0, z0, p0, r0)
     lf = w.via("LIFT", x0, y0, zl, p0, r0)
     tn = w.via("TURN", x1, y1, zl, p1, r1)
+    return _Turn([*b0, a], pk, lf, tn, rest, rest_origin, (p1, r1), after, extent)
+
+
+def _code_step(w: _Writer, part: str, step, cells, origin, ref):
+    """One code at the interim place. Returns the part's new origin and cells."""
+    m = code_manipulation(step.code)
+    w.comment(
+        f"part {part}: code {step.code} at the interim place, orientation {step.initial} -> "
+        f"{step.final}: grasp {'horizontal' if m.grasp_axis[2] == 0 else 'from above'} "
+        f"on {len(step.grip.cells)} cube(s), turn the gripper "
+        f"{'to horizontal' if m.place_axis[2] == 0 else 'vertical'}, roll "
+        f"{90 * m.roll_quarters:+d} deg"
+    )
+    # where the part's cubes go: the new orientation resting at the interim place
+    new_cells = posed(ref, step.final)
+    t = _grasp_and_turn(w, part, step, cells, origin, new_cells)
+    x1, y1, z1 = t.rest
+    p1, r1 = t.wrist
+    za1 = _highest_reachable([(x1, y1, p1, r1)], z1 + APPROACH + t.extent * UNIT, z1 + 20)
     pl = w.via("PLACE", x1, y1, z1 + PLACE_CLEARANCE, p1, r1)
     cl = w.via("CLEAR", x1, y1, z1 + RETREAT, p1, r1, linear=True)
     up = w.via("ABOVE", x1, y1, za1, p1, r1, linear=True)
     b1 = [_behind(w, x1, y1, za1, r1)] if m.place_axis[2] == 0 else []
-    pick_and_place(w.b, approach=[*b0, a], pick=pk, lift=lf, carry=[tn], place=pl,
-                   leave=[cl, up, *b1], opening=opening(len(step.grip.cells)),
-                   released=w.released(part, step.final, new_origin))
-    return new_origin, new_cells
+    pick_and_place(w.b, approach=t.approach, pick=t.pick, lift=t.lift, carry=[t.turn],
+                   place=pl, leave=[cl, up, *b1], opening=opening(len(step.grip.cells)),
+                   released=w.released(part, step.final, t.rest_origin))
+    return t.rest_origin, new_cells
 
 
 def _carry_grip(grip: Grip, cells) -> Grip:
@@ -311,53 +341,29 @@ def _carry_grip(grip: Grip, cells) -> Grip:
     return min(tops, key=grip_preference(cells))
 
 
-def _turned(step, cells) -> dict:
-    """Where each of the part's cells goes under the step's code (normalized cells)."""
-    g = code_manipulation(step.code).rotation  # row vectors, world axes
-    rotated = {c: (np.array(c, float) @ g) for c in cells}
-    mins = np.min(np.array(list(rotated.values())), axis=0)
-    return {c: tuple(int(round(v)) for v in rotated[c] - mins) for c in cells}
-
-
 def _last_turn(w: _Writer, part: str, step, cells, origin, target_cells, final_origin,
                safe_z: float, what: str) -> None:
-    """The last code of a part's route, ending in the assembly: grasp at the interim
-    place as the code says, lift, turn the gripper there (to vertical), carry the part
-    over to its place and lower it top-down onto the parts below."""
+    """The last code of a part's route, ending in the assembly: grasp, lift and turn at
+    the interim place exactly as the code does there (the motion known to work), then
+    carry the part over to its place and lower it top-down onto the parts below."""
     m = code_manipulation(step.code)
-    (p0, r0), (p1, r1) = wrist_angles(step.code)
-    after = _turned(step, cells)
-    if set(after.values()) != set(target_cells):
-        raise AssertionError(f"part {part}: code {step.code} does not take orientation "
-                             f"{step.initial} to its pose in the assembly")
-    x0, y0, z0 = _centre(_cells_world(origin, cells)[c] for c in step.grip.cells)
-    # Up to the turn, the motion of the same code at the interim place (as if it were to
-    # set the part down there again): the lift and turn that are known to work there.
-    turned_w = _cells_world(workspace.interim_place(target_cells).origin, target_cells)
-    xt, yt, zt = _centre(turned_w[after[c]] for c in step.grip.cells)
-    final_w = _cells_world(final_origin, target_cells)
-    x1, y1, z1 = _centre(final_w[after[c]] for c in step.grip.cells)
-    extent = max(max(c[i] for c in cells) - min(c[i] for c in cells) for i in range(3))
-    zl = _highest_reachable([(x0, y0, p0, r0), (xt, yt, p1, r1)], max(z0, zt) + TURN_LIFT,
-                            max(z0, zt) + 20)
-    za0 = _highest_reachable([(x0, y0, p0, r0)], z0 + APPROACH + extent * UNIT, z0 + 20)
-    r_place = carry_roll((xt, yt), r1, (x1, y1))
     w.comment(f"{what}: code {step.code}, orientation {step.initial} -> {step.final}: "
               f"grasp {'horizontal' if m.grasp_axis[2] == 0 else 'from above'} on "
               f"{len(step.grip.cells)} cube(s) at the interim place, turn the gripper to "
               f"vertical there (roll {90 * m.roll_quarters:+d} deg), carry it over and "
               "lower it top-down into its place")
-    b0 = [_behind(w, x0, y0, za0, r0)] if m.grasp_axis[2] == 0 else []
-    a = w.via("ABOVE", x0, y0, za0, p0, r0)
-    pk = w.via("PICK", x0, y0, z0, p0, r0)
-    lf = w.via("LIFT", x0, y0, zl, p0, r0)
-    tn = w.via("TURN", xt, yt, zl, p1, r1)
+    t = _grasp_and_turn(w, part, step, cells, origin, target_cells)
+    xt, yt, _ = t.rest
+    p1, r1 = t.wrist
+    final_w = _cells_world(final_origin, target_cells)
+    x1, y1, z1 = _centre(final_w[t.after[c]] for c in step.grip.cells)
+    r_place = carry_roll((xt, yt), r1, (x1, y1))
     u0 = w.via("UP", xt, yt, safe_z, p1, r1)
     u1 = w.via("UP", x1, y1, safe_z, DOWN_PITCH, r_place)
     pl = w.via("AT", x1, y1, z1 + PLACE_CLEARANCE, DOWN_PITCH, r_place)
     cl = w.via("UP", x1, y1, z1 + RETREAT, DOWN_PITCH, r_place, linear=True)
-    pick_and_place(w.b, approach=[*b0, a], pick=pk, lift=lf, carry=[tn, u0, u1], place=pl,
-                   leave=[cl, Via(u1.name, u1.pose, True)],
+    pick_and_place(w.b, approach=t.approach, pick=t.pick, lift=t.lift, carry=[t.turn, u0, u1],
+                   place=pl, leave=[cl, Via(u1.name, u1.pose, True)],
                    opening=opening(len(step.grip.cells)), settle=LAST_TURN_SETTLE,
                    released=w.released(part, step.final, final_origin))
 

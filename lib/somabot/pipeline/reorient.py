@@ -201,6 +201,15 @@ def _fits(cells: frozenset[Cell], run: tuple[Cell, ...], axis_down: tuple[int, i
     return True
 
 
+def turned(cells: Iterable[Cell], code: str) -> dict[Cell, Cell]:
+    """Where each cell of a part goes when the gripper performs ``code`` on it: its cell
+    in the new pose, resting on z = 0 at the origin corner."""
+    rotation = code_manipulation(code).rotation  # row vectors, world axes
+    rotated = {c: tuple(int(v) for v in np.array(c) @ rotation) for c in cells}
+    mins = [min(r[i] for r in rotated.values()) for i in range(3)]
+    return {c: (r[0] - mins[0], r[1] - mins[1], r[2] - mins[2]) for c, r in rotated.items()}
+
+
 def feasible_grips(cells: Iterable[Cell], code: str, max_len: int = MAX_RUN) -> list[Grip]:
     """Grasps with which the robot can perform ``code`` on a part with these cells
     (resting on z = 0 at the interim place); empty if the code is impossible for it."""
@@ -208,9 +217,7 @@ def feasible_grips(cells: Iterable[Cell], code: str, max_len: int = MAX_RUN) -> 
     m = code_manipulation(code)
     closing = _axis_index(m.grasp_closing)
     found = []
-    rotated = {c: tuple(int(v) for v in np.array(c) @ m.rotation) for c in part}
-    mins = np.min(list(rotated.values()), axis=0)
-    after = {c: tuple(int(v) for v in np.array(r) - mins) for c, r in rotated.items()}
+    after = turned(part, code)
     after_cells = frozenset(after.values())
     for run in straight_runs(part, closing, max_len):
         if not _fits(part, run, m.grasp_axis, closing):
@@ -318,7 +325,7 @@ def stable_route(
     any pose equivalent (by the part's symmetry) to ``target``."""
     ref = sorted(reference_cells)
     targets = tuple(equivalent_orientations(ref, target))
-    stable = set(stable_poses(ref))
+    stable, _ = _tray_poses(tuple(ref), max_len)
     if initial not in stable:
         raise PlanError(f"part {part}: its start pose {initial} is not stable")
     goal = [t for t in targets if t in stable]
@@ -436,12 +443,9 @@ def turned_run(reference_cells: Iterable[Cell], step: Step
     """Where the fingers hold the part after the code of ``step``: the run's cells in
     the part's new pose (resting on z = 0 at the origin corner) and the direction the
     fingers close along, ``"x"`` or ``"y"`` (a vertical gripper)."""
-    m = code_manipulation(step.code)
-    cells = sorted(posed(sorted(reference_cells), step.initial))
-    rotated = {c: np.array(c) @ m.rotation for c in cells}
-    mins = np.min(list(rotated.values()), axis=0)
-    run = tuple(sorted(tuple(int(v) for v in rotated[c] - mins) for c in step.grip.cells))
-    return run, "x" if m.place_closing[0] else "y"
+    after = turned(posed(reference_cells, step.initial), step.code)
+    run = tuple(sorted(after[c] for c in step.grip.cells))
+    return run, "x" if code_manipulation(step.code).place_closing[0] else "y"
 
 
 def route_options(part: str, reference_cells: Iterable[Cell], target: int,
@@ -468,8 +472,7 @@ def route_options(part: str, reference_cells: Iterable[Cell], target: int,
             continue
         direct = [n for n in starts if n in targets]
         if direct:  # already in the assembly's pose: straight into the assembly
-            n = reference if reference in direct else direct[0]
-            options.append(PartRoute(part, n, targets, (), 0.0))
+            options.append(PartRoute(part, direct[0], targets, (), 0.0))
         sources = frozenset(starts) & carried
         best, back = _reach(tuple(ref), sources, cost, max_len)
         end = _cheapest(best, back, [n for n in targets if n not in starts], sources)
