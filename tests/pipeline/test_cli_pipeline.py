@@ -195,7 +195,6 @@ HERE = Path(__file__).parent
 @pytest.mark.parametrize("figure", [
     "cube",
     str(HERE / "cube_last_turn.txt"),  # a hand-made plan: L goes in by a last turn
-    str(HERE / "cube_tray_pose.txt"),  # a hand-made plan: L starts in tray pose 6
 ])
 def test_plan_program_and_scene_run_as_simulate_does(capsys, tmp_path, figure):
     """plan --program P --scene S, then run P --scene S: the same assembly as simulate."""

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from kit import delivered_in
 
 from somabot.assembly.figures import builtin_figure, figure_names, load_figure
 from somabot.errors import PlanError
@@ -53,16 +54,18 @@ def test_every_buildable_figure_assembles_from_perturbed_starts(name):
 @pytest.mark.parametrize("plan, piece, needs", [
     ("cube_last_turn.txt", "L", "its pose in the cube cannot stand alone: a last turn"),
     ("throne_last_turn.txt", "A", "a last turn into a tight corner, placed last"),
-    ("cube_tray_pose.txt", "L", "it cannot reach its pose from tray pose 1: another one"),
 ])
 def test_hand_made_plans_that_need_the_new_moves_assemble(plan, piece, needs):
     ap = plan_of(load_figure(HERE / plan))
-    if "last turn" in needs:
-        assert ap.routes[piece].last_turn is not None, needs
-    else:
-        assert ap.routes[piece].initial != workspace.TRAY_ORIENTATION, needs
-        assert execute.tray_scene(ap).part(piece).quaternion != \
-            execute.tray_scene().part(piece).quaternion  # the scene says which pose
+    assert ap.routes[piece].last_turn is not None, needs
+    _assembles(ap)
+    _assembles(ap, seed=3, perturb=Perturbation(2.0, 3.0))
+
+
+def test_a_part_delivered_in_another_tray_pose_assembles(cube_plan):
+    ap = delivered_in(cube_plan, "L", 6)
+    assert execute.tray_scene(ap).part("L").quaternion != \
+        execute.tray_scene().part("L").quaternion  # the scene says which pose
     _assembles(ap)
     _assembles(ap, seed=3, perturb=Perturbation(2.0, 3.0))
 

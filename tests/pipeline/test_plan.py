@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import pytest
+from kit import delivered_in
 
 from somabot.assembly.exact_cover import first_solution
 from somabot.assembly.figures import builtin_figure
@@ -229,21 +230,19 @@ def test_the_walks_orders_are_robot_sequences_of_their_own_solutions(name):
         robot_plans.plan_report(Plan(name, solution), orders[label])  # raises if not
 
 
-def test_a_plan_says_which_tray_pose_each_part_starts_in():
-    from pathlib import Path
-
-    from somabot.assembly.figures import load_figure
+def test_a_plan_says_which_tray_pose_each_part_starts_in(cube):
     from somabot.pipeline.execute import tray_scene
-    from somabot.pipeline.plan import plan_of
     from somabot.rotation.orientations import orientation, quaternion
 
-    ap = plan_of(load_figure(Path(__file__).parent / "cube_tray_pose.txt"))
+    ap = delivered_in(cube, "L", 6)
     data = ap.to_dict()
     poses = {r["part"]: r["from"] for r in data["routes"]}
-    assert poses["L"] != 1 and set(poses.values()) - {poses["L"]} == {1}
+    assert poses["L"] == 6 and set(poses.values()) - {6} == {1}
     assert {p: t["pose"] for p, t in data["workspace"]["tray"].items()} == poses
-    assert tray_scene(ap).part("L").quaternion == tuple(
-        quaternion(orientation(poses["L"]).matrix))
+    assert tray_scene(ap).part("L").quaternion == tuple(quaternion(orientation(6).matrix))
+    # the program picks L from the tray in that pose (its step says so)
+    assert write_program(cube).text.count("orientation 6;") == 0
+    assert write_program(ap).text.count("orientation 6;") == 1
 
 
 def test_a_last_turn_pauses_above_the_assembly_before_lowering_the_part():

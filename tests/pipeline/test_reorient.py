@@ -62,6 +62,18 @@ def test_fingers_cannot_reach_under_cubes():
         assert grip.cells == ((0, 0, 1),)
 
 
+def test_a_horizontal_gripper_holds_a_run_under_the_parts_own_cubes():
+    # Its hand is behind the run (toward the base), so a cube above the run passes
+    # between the open fingers as it comes down; a vertical gripper's hand would hit it.
+    # A cube over a finger's square still blocks both.
+    tower = [(0, 0, 0), (0, 0, 1)]
+    assert ((0, 0, 0),) in {g.cells for g in reorient.feasible_grips(tower, "XZ0")}
+    assert ((0, 0, 0),) not in {g.cells for g in reorient.feasible_grips(tower, "ZZ1")}
+    overhang = [(0, 0, 0), (0, 1, 0), (0, 1, 1), (0, 2, 1)]  # a cube over (0, 2, 0)
+    assert ((0, 0, 0), (0, 1, 0)) not in {g.cells for g in
+                                          reorient.feasible_grips(overhang, "XZ0")}
+
+
 @given(st.sampled_from(PIECE_LETTERS), st.integers(1, 24))
 def test_routes_are_valid(piece, target):
     try:

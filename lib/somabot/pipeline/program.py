@@ -299,7 +299,10 @@ def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells) -> _T
     a = w.via("ABOVE", x0, y0, za0, p0, r0)
     pk = w.via("PICK", x0, y0, z0, p0, r0)
     lf = w.via("LIFT", x0, y0, zl, p0, r0)
-    tn = w.via("TURN", x1, y1, zl, p1, r1)
+    # Turn along a straight line where the arm can follow it: in joint space the open
+    # fingers of a rolling hand swing down by ~70 mm mid-turn, into the pedestal.
+    tn = w.via("TURN", x1, y1, zl, p1, r1,
+               linear=_straight_line_reachable((x0, y0, zl, p0, r0), (x1, y1, zl, p1, r1)))
     return _Turn([*b0, a], pk, lf, tn, rest, rest_origin, (p1, r1), after, extent)
 
 
@@ -376,6 +379,14 @@ def _behind(w: _Writer, x: float, y: float, z: float, roll: float) -> Via:
     zb = _highest_reachable([(xb, y, DOWN_PITCH, 0.0)], z + TURN_RISE, z)
     return w.via("BEHIND", xb, y, zb, DOWN_PITCH,
                  roll_for_closing(xb, y, _direction_deg(closing)))
+
+
+def _straight_line_reachable(a, b, samples: int = 20) -> bool:
+    """Whether the arm reaches every pose on the straight line from pose ``a`` to ``b``
+    (position and wrist angles blended together, as ``MOVEL`` does)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return all(kinematics.reachable(tuple(a + s * (b - a)))
+               for s in np.linspace(0.0, 1.0, samples + 1))
 
 
 def _highest_reachable(poses, desired: float, lowest: float) -> float:

@@ -12,8 +12,10 @@ stable locations of the object." This module supplies both for a polycube part:
   (:func:`somabot.rotation.gripper.code_manipulation`): the fingers close on a straight
   run of the part's cubes whose length fits the spread, at the finger positions there
   is no cube of the part (the fingers are shorter than a cube, so they only reach the
-  run's own layer, but they sweep down from above), and a horizontal gripper holds the
-  part's cubes nearest the base (its hand body would hit any cube behind the run).
+  run's own layer, but they sweep down from above), a vertical gripper's run has no
+  cube above it (its hand is there), and a horizontal gripper holds the part's cubes
+  nearest the base (its hand body would hit any cube behind the run; cubes above the
+  run pass between its open fingers).
 
 The route from the part's start pose to any pose that looks like its pose in the
 assembly is the cheapest path (Dijkstra with :class:`somabot.rotation.routes.CostModel`)
@@ -187,9 +189,12 @@ def _fits(cells: frozenset[Cell], run: tuple[Cell, ...], axis_down: tuple[int, i
     hi[closing] += 1
     fingers = {tuple(lo), tuple(hi)}
     z = run[0][2]
-    # Fingers and hand come down from above: nothing of the part over the run or fingers.
+    # Fingers and hand come down from above: nothing of the part over the fingers, nor,
+    # for a vertical gripper, over the run (its hand is there; a horizontal gripper's
+    # hand is behind the run, toward the base, and the part may rise between the fingers).
+    swept = fingers | run_set if axis_down[2] != 0 else fingers
     for c in cells:
-        if c[2] > z and (c[0], c[1]) in {(f[0], f[1]) for f in fingers | run_set}:
+        if c[2] > z and (c[0], c[1]) in {(f[0], f[1]) for f in swept}:
             return False
     if fingers & cells:
         return False
