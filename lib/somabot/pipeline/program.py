@@ -300,7 +300,7 @@ def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells) -> _T
     pk = w.via("PICK", x0, y0, z0, p0, r0)
     lf = w.via("LIFT", x0, y0, zl, p0, r0)
     # Turn along a straight line where the arm can follow it: in joint space the open
-    # fingers of a rolling hand swing down by ~70 mm mid-turn, into the pedestal.
+    # fingers of a hand that rolls as it pitches swing far down, into the pedestal.
     tn = w.via("TURN", x1, y1, zl, p1, r1,
                linear=_straight_line_reachable((x0, y0, zl, p0, r0), (x1, y1, zl, p1, r1)))
     return _Turn([*b0, a], pk, lf, tn, rest, rest_origin, (p1, r1), after, extent)

@@ -192,9 +192,9 @@ def _fits(cells: frozenset[Cell], run: tuple[Cell, ...], axis_down: tuple[int, i
     # Fingers and hand come down from above: nothing of the part over the fingers, nor,
     # for a vertical gripper, over the run (its hand is there; a horizontal gripper's
     # hand is behind the run, toward the base, and the part may rise between the fingers).
-    swept = fingers | run_set if axis_down[2] != 0 else fingers
+    swept = {(f[0], f[1]) for f in (fingers | run_set if axis_down[2] != 0 else fingers)}
     for c in cells:
-        if c[2] > z and (c[0], c[1]) in {(f[0], f[1]) for f in swept}:
+        if c[2] > z and (c[0], c[1]) in swept:
             return False
     if fingers & cells:
         return False
