@@ -38,6 +38,10 @@ class FileLimits:
     files: int = 200  #: number of files in one submission
 
 
+#: The bounds used unless the caller gives others.
+DEFAULT_LIMITS = FileLimits()
+
+
 def _kind(mode: int) -> str:
     for test, name in ((stat.S_ISLNK, "a symbolic link"), (stat.S_ISDIR, "a folder"),
                        (stat.S_ISFIFO, "a named pipe"), (stat.S_ISCHR, "a device"),
@@ -128,7 +132,7 @@ class Entry:
     refused: str | None = None
 
 
-def read_tree(root: str | os.PathLike, limits: FileLimits = FileLimits(), *,
+def read_tree(root: str | os.PathLike, limits: FileLimits = DEFAULT_LIMITS, *,
               dir_fd: int | None = None) -> Iterator[Entry]:
     """Every file below folder ``root`` (itself not a link): regular files with their
     bytes, everything else (links, pipes, devices, sockets, a file over the bound) as a
