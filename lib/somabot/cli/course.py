@@ -40,21 +40,30 @@ def _positive_float(text: str) -> float:
 
 
 def _autograde(args: argparse.Namespace) -> int:
-    from somabot.grading import classroom
+    from somabot.grading import class_report, classroom
+    from somabot.grading.cluster import ExternalCluster
 
     if not args.assignment.strip():
         raise InputError("give the assignment id, e.g. unit2-rotation")
+    tls = (args.tls_ca_file, args.tls_cert, args.tls_key)
+    if args.scheduler is None and (any(tls) or args.insecure):
+        raise InputError("--tls-ca-file, --tls-cert, --tls-key and --insecure go with "
+                         "--scheduler (the local cluster makes its own credentials)")
+    external = None
+    if args.scheduler is not None:
+        external = ExternalCluster(args.scheduler, *tls, insecure=args.insecure)
+        external.security()  # bad credentials: one line before any work
     progress = None
     if not args.json and sys.stdout.isatty():
-        progress = classroom.ProgressBar(sys.stdout)
+        progress = class_report.ProgressBar(sys.stdout)
     report = classroom.grade_class(
-        args.course, args.assignment, workers=args.workers, scheduler=args.scheduler,
+        args.course, args.assignment, workers=args.workers, external=external,
         force=args.force, unsafe=args.unsafe, seed=args.seed, timeout=args.timeout,
         progress=progress)
-    emit(args, report.to_dict(), classroom.summary(report))
+    emit(args, report.to_dict(), class_report.summary(report))
     if report.interrupted:
         return EXIT_INTERRUPTED
-    return EXIT_FAILED if report.count("failed") else 0
+    return EXIT_FAILED if report.count(class_report.FAILED) else 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -73,8 +82,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=_positive_int, default=None,
                    help="worker processes of the local cluster (default: the number of cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                   help="use the Dask cluster whose scheduler is at ADDRESS (tcp://host:port) "
-                   "instead of a local one; its workers need somabot and bubblewrap")
+                   help="use the Dask cluster whose scheduler is at ADDRESS (tls://host:port) "
+                   "instead of a local one; its workers need somabot and bubblewrap, and "
+                   "must not be daemonic (DASK_DISTRIBUTED__WORKER__DAEMON=False)")
+    p.add_argument("--tls-ca-file", metavar="FILE", default=None,
+                   help="with --scheduler: the CA certificate the cluster was started with")
+    p.add_argument("--tls-cert", metavar="FILE", default=None,
+                   help="with --scheduler: the client certificate (signed by that CA)")
+    p.add_argument("--tls-key", metavar="FILE", default=None,
+                   help="with --scheduler: the client certificate's private key")
+    p.add_argument("--insecure", action="store_true",
+                   help="with --scheduler: allow a tcp:// scheduler without TLS (anyone who "
+                   "can reach it can run code on its workers)")
     p.add_argument("--force", action="store_true", help="regrade submissions already graded")
     p.add_argument("--unsafe", action="store_true",
                    help="grade without the bubblewrap sandbox (only where it cannot start)")

@@ -1,0 +1,207 @@
+"""The Dask cluster a class is graded on, open only to its own processes.
+
+**A local cluster** (the default): a scheduler and one worker process per core on
+127.0.0.1, speaking **TLS with credentials made for this run** --
+``distributed.security.Security.temporary()``: a new certificate authority and
+certificate, held in memory and handed by the driver to the processes it starts, never
+written to disk. The scheduler, the nannies and the workers require a client
+certificate signed by that authority, so another local user (a student with a terminal
+on the same machine) who finds their ports cannot connect, let alone run code as the
+instructor. distributed always opens an HTTP port per process; with no routes
+configured (``distributed.scheduler.http.routes`` and ``distributed.worker.http.routes``
+empty) it serves nothing, so there is no dashboard unless it is asked for.
+
+**An existing cluster**, by its scheduler's address: ``tls://`` with the instructor's
+credentials (``tls_ca_file``, ``tls_cert``, ``tls_key``: the files the cluster's
+scheduler and workers were started with, as ``dask scheduler --tls-ca-file ...`` takes
+them), or dask's own ``distributed.comm.tls`` configuration. A plain ``tcp://``
+scheduler is refused unless ``insecure`` is asked for: anyone who can reach it can run
+code on its workers.
+
+Workers must not be daemonic processes (``distributed.worker.daemon: false``): each
+submission is graded in a process of its own, which a daemonic process cannot start.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import multiprocessing
+import os
+import threading
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+from somabot.errors import InputError, SomabotError
+
+
+class ClassGradingError(SomabotError):
+    """The class could not be graded at all (not one submission's failure)."""
+
+
+#: What a worker imports to grade: loaded once by the local cluster's fork server, so
+#: its workers start with them (nbgrader and nbconvert alone take seconds to import).
+WORKER_MODULES = ("distributed", "numpy", "nbformat", "nbconvert.exporters",
+                  "nbgrader.preprocessors", "nbgrader.api", "somabot.grading.task")
+
+#: dask settings of the local cluster (and of the driver's side of any cluster).
+LOCAL_SETTINGS = {
+    "distributed.scheduler.allowed-failures": 1,  # a task whose worker died: once more
+    "distributed.worker.multiprocessing-method": "forkserver",
+    "distributed.worker.daemon": False,  # a worker starts a grading process per submission
+    "distributed.scheduler.http.routes": [],  # no dashboard, no /info, no /json
+    "distributed.worker.http.routes": [],
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.worker.profile.enabled": False,
+}
+
+
+@dataclass(frozen=True)
+class ExternalCluster:
+    """How to reach a cluster somabot did not start."""
+
+    address: str
+    tls_ca_file: str | None = None
+    tls_cert: str | None = None
+    tls_key: str | None = None
+    insecure: bool = False
+
+    def security(self):
+        """The distributed ``Security`` to connect with, or :class:`InputError` when the
+        address and the credentials do not go together."""
+        from distributed.security import Security
+
+        scheme = self.address.split("://", 1)[0] if "://" in self.address else "tcp"
+        files = (self.tls_ca_file, self.tls_cert, self.tls_key)
+        if scheme == "tls":
+            for path in files:
+                if path is not None and not os.path.isfile(path):
+                    raise InputError(f"no TLS credential file {path}")
+            if any(files) and not all(files):
+                raise InputError("a TLS scheduler needs all three of --tls-ca-file, "
+                                 "--tls-cert and --tls-key")
+            if all(files):
+                return Security(tls_ca_file=self.tls_ca_file, tls_client_cert=self.tls_cert,
+                                tls_client_key=self.tls_key, require_encryption=True)
+            return Security()  # dask's own distributed.comm.tls configuration
+        if any(files):
+            raise InputError(f"TLS credentials were given, but the scheduler address "
+                             f"{self.address} is not tls://")
+        if not self.insecure:
+            raise InputError(
+                f"the scheduler at {self.address} would be reached without TLS, and anyone "
+                "who can reach it can run code on its workers: give its tls:// address "
+                "and --tls-ca-file, --tls-cert, --tls-key (the files the cluster was "
+                "started with), or pass --insecure to use it anyway")
+        return Security()
+
+
+@contextlib.contextmanager
+def cluster_client(workers: int | None, external: ExternalCluster | None) -> Iterator:
+    """A Dask client of a new local cluster (see the module doc) or of ``external``."""
+    import dask
+    from distributed import Client
+
+    with dask.config.set(LOCAL_SETTINGS):
+        if external is not None:
+            security = external.security()
+            try:
+                client = Client(external.address, timeout="10s", security=security)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise InputError(f"cannot reach the Dask scheduler at {external.address} "
+                                 f"({type(exc).__name__}: {exc})") from None
+            try:
+                yield client
+            finally:
+                client.close()
+            return
+        yield from _local_client(workers)
+
+
+def _local_client(workers: int | None) -> Iterator:
+    from distributed import Client, LocalCluster
+    from distributed.security import Security
+
+    _preload_forkserver()
+    security = Security.temporary()
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                           processes=True, host="127.0.0.1", protocol="tls://",
+                           security=security, dashboard_address="127.0.0.1:0",
+                           worker_dashboard_address="127.0.0.1:0",
+                           silence_logs=logging.ERROR)
+    try:
+        client = Client(cluster, security=security)
+        try:
+            yield client
+        finally:
+            client.close()
+    finally:
+        cluster.close()
+
+
+def _preload_forkserver() -> None:
+    from distributed.utils import get_mp_context
+
+    get_mp_context()  # distributed sets its own preload list once; ours replaces it
+    multiprocessing.get_context("forkserver").set_forkserver_preload(list(WORKER_MODULES))
+
+
+def _worker_problem() -> str | None:
+    from somabot.grading.task import can_fork_grading_processes
+
+    return can_fork_grading_processes()
+
+
+def _sandbox_problem() -> str | None:
+    from somabot.grading.sandbox import problem
+
+    return problem()
+
+
+def ready_workers(client, external: ExternalCluster | None, *, unsafe: bool) -> int:
+    """The number of workers, once there is one and every worker can grade (each is
+    asked: a cluster without bubblewrap fails here once, not per submission)."""
+    if external is not None:
+        try:
+            client.wait_for_workers(1, timeout=60)
+        except TimeoutError:
+            raise InputError(f"the Dask scheduler at {external.address} has no workers "
+                             "(none joined within 60 s)") from None
+    checks = [_worker_problem] + ([] if unsafe else [_sandbox_problem])
+    for check in checks:
+        problems = {why for why in client.run(check).values() if why}
+        if problems:
+            hint = "" if check is _worker_problem else \
+                ". Fix that, or pass --unsafe to run student code without it"
+            raise ClassGradingError(f"the Dask workers cannot grade: "
+                                    f"{'; '.join(sorted(problems))}{hint}")
+    return len(client.scheduler_info().get("workers", {}))
+
+
+class InBackground:
+    """Enter a context manager in a thread of its own (a cluster starts while the
+    driver opens the course); :meth:`get` waits for it, :meth:`close` exits it."""
+
+    def __init__(self, manager: contextlib.AbstractContextManager) -> None:
+        self._stack = contextlib.ExitStack()
+        self._value = None
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._enter, args=(manager,),
+                                        name="somabot-cluster-start", daemon=True)
+        self._thread.start()
+
+    def _enter(self, manager) -> None:
+        try:
+            self._value = self._stack.enter_context(manager)
+        except BaseException as exc:  # noqa: BLE001 - handed to get()
+            self._error = exc
+
+    def get(self):
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        return self._value
+
+    def close(self) -> None:
+        self._thread.join()
+        self._stack.close()
