@@ -12,6 +12,7 @@ A submission whose grading outlasts ``--timeout`` fails alone.
 from __future__ import annotations
 
 import contextlib
+import glob
 import json
 import os
 import shutil
@@ -22,6 +23,7 @@ import sys
 import time
 from pathlib import Path
 
+import nbformat
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -266,22 +268,88 @@ def test_class_autograde(courses):
             f",{float(result[student]['score'])}," in line, line
 
 
-def test_one_submission_outlasting_the_timeout_fails_alone(tmp_path):
+def test_one_submission_outlasting_the_timeout_costs_only_itself(tmp_path):
+    """A submission whose grading runs past ``--timeout`` is recorded as 0 with the
+    reason; its grading process and its sandboxes are killed, its scratch removed."""
     course = make_course(tmp_path)
     nbgrader(course, "generate_assignment", A, "--force")
     solution = read(course.parent / "solutions" / A / notebook_name(A))
     submit(course, A, "good", solution)
-    # Every question runs the answer cells above it: this one loops in each of them.
+    # Its first answer cell loops: grading it takes at least that cell's time limit.
     submit(course, A, "hang", with_answers(solution, {
         "arrow_after": "while True:\n    pass\n"}))
-    code, data, err = autograde(course, "--timeout", "45")
-    assert code == 1, err[-3000:]  # some submission failed
+    before = set(glob.glob("/tmp/somabot-*"))
+    code, data, err = autograde(course, "--timeout", "8")
+    assert code == 0, err[-3000:]
     result = by_student(data)
     assert result["good"]["status"] == "graded" and result["good"]["score"] == 20
-    assert result["hang"]["status"] == "failed"
-    assert "longer than 45 s" in result["hang"]["error"]
-    assert not (course / "autograded" / "hang").exists() or \
-        not any((course / "autograded" / "hang").iterdir())
+    assert result["hang"]["status"] == "zero" and result["hang"]["score"] == 0
+    assert "longer than 8 s" in result["hang"]["error"]
+    assert all(s == 0 for s, _ in scores(course, A, "hang").values())
+    outputs = cell_outputs(course, "hang")
+    assert all("longer than 8 s" in o[0]["evalue"] for o in outputs.values()), outputs
+    assert set(glob.glob("/tmp/somabot-*")) <= before, "the run left scratch folders"
+
+
+#: student -> how the submitted folder is broken, and the words of its reason
+UNGRADABLE = {
+    "badbytes": ("notebook", b'{"cells": [\xff]}', "not UTF-8"),
+    "notjson": ("notebook", b"hello", "cannot read"),
+    "folder": ("folder", None, "is a folder"),
+    "shadow": ("link", "/etc/shadow", "symbolic link"),
+    "beside": ("beside", "/etc/shadow", "data.txt is a symbolic link"),
+    "fifo": ("fifo", None, "named pipe"),
+    "zero": ("link", "/dev/zero", "symbolic link"),
+    "stamp": ("timestamp", b"last tuesday", "timestamp.txt"),
+}
+
+
+def test_submissions_that_cannot_be_graded_cost_only_themselves(tmp_path):
+    """Bad bytes, a folder named like the notebook, links (to /etc/shadow, /dev/zero,
+    beside the notebook), a FIFO, an unreadable timestamp.txt: each is recorded as 0
+    with its reason, nothing of a link's target is read or copied, and the class is
+    graded."""
+    course = make_course(tmp_path)
+    nbgrader(course, "generate_assignment", A, "--force")
+    solution = read(course.parent / "solutions" / A / notebook_name(A))
+    submit(course, A, "good", solution)
+    for student, (how, what, _) in UNGRADABLE.items():
+        folder = course / "submitted" / student / A
+        folder.mkdir(parents=True)
+        path = folder / notebook_name(A)
+        if how == "notebook":
+            path.write_bytes(what)
+        elif how == "folder":
+            path.mkdir()
+        elif how == "link":
+            path.symlink_to(what)
+        elif how == "fifo":
+            os.mkfifo(path)
+        else:
+            nbformat.write(solution, path)
+            if how == "beside":
+                (folder / "data.txt").symlink_to(what)
+            else:
+                (folder / "timestamp.txt").write_bytes(what)
+    code, data, err = autograde(course, timeout=300)
+    assert code == 0, err[-3000:]
+    result = by_student(data)
+    assert result["good"]["status"] == "graded" and result["good"]["score"] == 20
+    for student, (_, _, words) in UNGRADABLE.items():
+        assert result[student]["status"] == "zero", result[student]
+        assert words in result[student]["error"], result[student]
+        assert all(s == 0 for s, _ in scores(course, A, student).values()), student
+        texts = [o[0]["evalue"] for o in cell_outputs(course, student).values()]
+        assert texts and all(words in t for t in texts), (student, texts)
+    shadow = Path("/etc/shadow").read_bytes() if os.access("/etc/shadow", os.R_OK) else None
+    for path in (course / "autograded").rglob("*"):
+        assert not path.is_symlink(), path
+        if shadow and path.is_file():
+            assert shadow not in path.read_bytes(), path
+    nbgrader(course, "generate_feedback", A)
+    for student in UNGRADABLE:
+        html = (course / "feedback" / student / A / f"{A}.html").read_text()
+        assert "could not be graded" in html, student
 
 
 @pytest.fixture(scope="module")
@@ -293,7 +361,12 @@ def released(tmp_path_factory) -> Path:
 
 @pytest.mark.parametrize("args, message", [
     (["no-such-unit"], "no assignment 'no-such-unit'"),
-    ([A, "--scheduler", "tcp://127.0.0.1:9"], "cannot reach the Dask scheduler"),
+    ([A, "--scheduler", "tcp://127.0.0.1:9"], "would be reached without TLS"),
+    ([A, "--scheduler", "tcp://127.0.0.1:9", "--insecure"], "cannot reach the Dask scheduler"),
+    ([A, "--scheduler", "tls://127.0.0.1:9", "--tls-ca-file", "/nonexistent/ca.pem",
+      "--tls-cert", "/nonexistent/c.pem", "--tls-key", "/nonexistent/k.pem"],
+     "no TLS credential file /nonexistent/ca.pem"),
+    ([A, "--tls-ca-file", "ca.pem"], "go with --scheduler"),
     ([A], "no submissions of"),
 ])
 def test_bad_input_is_one_line_and_exit_2(released, args, message):
@@ -317,35 +390,60 @@ def test_not_a_course_directory(tmp_path):
     assert proc.stderr.count("\n") == 1 and "nbgrader_config.py" in proc.stderr
 
 
+def _credentials(folder: Path) -> list[str]:
+    """A CA, certificate and key (one self-signed pair, as distributed makes them) in
+    files, as an instructor's cluster would have them; the options that pass them."""
+    from distributed.security import Security
+
+    sec = Security.temporary()
+    files = {"ca.pem": sec.tls_ca_file, "cert.pem": sec.tls_scheduler_cert,
+             "key.pem": sec.tls_scheduler_key}
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        (folder / name).write_text(text)
+        (folder / name).chmod(0o600)
+    return ["--tls-ca-file", str(folder / "ca.pem"), "--tls-cert", str(folder / "cert.pem"),
+            "--tls-key", str(folder / "key.pem")]
+
+
 def test_an_existing_cluster_by_its_address(tmp_path):
     """``--scheduler``: a scheduler and a worker started apart (as on a university
-    cluster), on 127.0.0.1; the worker sees no course directory, only the data sent."""
+    cluster), on 127.0.0.1, over TLS with the instructor's credentials; the worker sees
+    no course directory, only the data sent."""
     course = make_course(tmp_path / "c")
     nbgrader(course, "generate_assignment", A, "--force")
     solution = read(course.parent / "solutions" / A / notebook_name(A))
     submit(course, A, "good", solution)
     submit(course, A, "wrong", with_answers(solution, MIX["wrong"][0]))
+    tls = _credentials(tmp_path / "tls")
     info = tmp_path / "scheduler.json"
+    worker_env = dict(env(), DASK_DISTRIBUTED__WORKER__DAEMON="False")
     started = []
     try:
         started.append(subprocess.Popen(
             [os.path.join(BIN, "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
-             "--no-dashboard", "--scheduler-file", str(info)], cwd=tmp_path, env=env(),
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
+             "--protocol", "tls", "--no-dashboard", "--scheduler-file", str(info), *tls],
+            cwd=tmp_path, env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            start_new_session=True))
         for _ in range(600):
             if info.exists() and info.read_text().strip():
                 break
             time.sleep(0.1)
         address = json.loads(info.read_text())["address"]
+        assert address.startswith("tls://"), address
         started.append(subprocess.Popen(
             [os.path.join(BIN, "dask"), "worker", address, "--nthreads", "1", "--nworkers", "1",
-             "--host", "127.0.0.1", "--no-dashboard", "--local-directory", str(tmp_path / "w")],
-            cwd=tmp_path, env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-            start_new_session=True))
-        proc = subprocess.run([os.path.join(BIN, "somabot"), "course", "autograde", A,
-                               "--scheduler", address, "--seed", str(SEED), "--json"],
-                              cwd=course, env=env(), capture_output=True, text=True,
-                              timeout=600)
+             "--host", "127.0.0.1", "--no-dashboard", "--local-directory", str(tmp_path / "w"),
+             *tls], cwd=tmp_path, env=worker_env, stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL, start_new_session=True))
+        command = [os.path.join(BIN, "somabot"), "course", "autograde", A, "--scheduler",
+                   address, "--seed", str(SEED), "--json"]
+        proc = subprocess.run(command, cwd=course, env=env(), capture_output=True, text=True,
+                              timeout=120)
+        assert proc.returncode == 2 and "cannot reach the Dask scheduler" in proc.stderr, \
+            "a TLS scheduler was reached without credentials"
+        proc = subprocess.run(command + tls, cwd=course, env=env(), capture_output=True,
+                              text=True, timeout=600)
         assert proc.returncode == 0, proc.stderr[-3000:]
         data = json.loads(proc.stdout)
         assert data["scheduler"] == address and data["workers"] == 1

@@ -49,8 +49,8 @@ LOCAL_SETTINGS = {
     "distributed.scheduler.allowed-failures": 1,  # a task whose worker died: once more
     "distributed.worker.multiprocessing-method": "forkserver",
     "distributed.worker.daemon": False,  # a worker starts a grading process per submission
-    "distributed.scheduler.http.routes": [],  # no dashboard, no /info, no /json
-    "distributed.worker.http.routes": [],
+    "distributed.scheduler.http.routes": (),  # no dashboard, no /info, no /json
+    "distributed.worker.http.routes": (),
     "distributed.admin.system-monitor.gil.enabled": False,
     "distributed.worker.profile.enabled": False,
 }
@@ -128,6 +128,7 @@ def _local_client(workers: int | None) -> Iterator:
                            processes=True, host="127.0.0.1", protocol="tls://",
                            security=security, dashboard_address="127.0.0.1:0",
                            worker_dashboard_address="127.0.0.1:0",
+                           scheduler_kwargs={"dashboard": False},
                            silence_logs=logging.ERROR)
     try:
         client = Client(cluster, security=security)
