@@ -4,9 +4,12 @@ autograde --workers N``, side by side in one run, on the same submissions and se
 Run by hand from the repository root:
 
     .venv/bin/python benchmarks/bench_class_grading.py [--students 30] [--workers 2]
+        [--never-ending 1]
 
 It copies the course twice into a temporary directory, releases unit 2, submits the
-same N notebooks to both copies (the solution, every fifth one with a wrong answer),
+same N notebooks to both copies (the solution; every fourth one the untouched release,
+blank; every fifth one with a wrong answer; and ``--never-ending`` of them, in the middle
+of the class, with an answer cell that never ends),
 grades one copy with ``nbgrader autograde`` and the other with ``somabot course
 autograde`` (``--repeat`` pairs, alternating which goes first; the median of each side is
 taken), checks that the scores agree, and prints both wall times, the speed-up, the
@@ -41,6 +44,8 @@ BIN = Path(sys.executable).parent
 A = "unit2-rotation"
 SEED = 424242
 WRONG = {"t_y": "T_y_ccw = [[0, 0, 1], [0, 1, 0], [-1, 0, 0]]  # as printed"}
+#: An answer cell that never ends: the referee stops it at its time limit.
+NEVER_ENDING = {"arrow_after": "while True:\n    pass\n"}
 
 
 def _env() -> dict[str, str]:
@@ -57,7 +62,16 @@ def _run(course: Path, *command: str) -> subprocess.CompletedProcess:
     return proc
 
 
-def _course(root: Path, students: int) -> Path:
+def _with(solution, answers: dict[str, str]):
+    nb = nbformat.from_dict(solution)
+    for cell in nb.cells:
+        gid = cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
+        if gid in answers:
+            cell.source = answers[gid]
+    return nb
+
+
+def _course(root: Path, students: int, never_ending: int) -> Path:
     shutil.copytree(REPO / "course", root / "course",
                     ignore=shutil.ignore_patterns("gradebook.db", "submitted", "autograded",
                                                   "feedback", "release", "__pycache__"))
@@ -65,15 +79,15 @@ def _course(root: Path, students: int) -> Path:
     course = root / "course"
     _run(course, str(BIN / "nbgrader"), "generate_assignment", A, "--force")
     solution = nbformat.read(root / "solutions" / A / f"{A}.ipynb", as_version=4)
-    wrong = nbformat.from_dict(solution)
-    for cell in wrong.cells:
-        gid = cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
-        if gid in WRONG:
-            cell.source = WRONG[gid]
+    blank = nbformat.read(root / "exercises" / A / f"{A}.ipynb", as_version=4)
+    wrong, endless = _with(solution, WRONG), _with(solution, NEVER_ENDING)
+    middle = set(range(students // 2, students // 2 + never_ending))
     for k in range(students):
         folder = course / "submitted" / f"s{k:03d}" / A
         folder.mkdir(parents=True)
-        nbformat.write(wrong if k % 5 == 4 else solution, folder / f"{A}.ipynb")
+        nb = (endless if k in middle else blank if k % 4 == 3 else
+              wrong if k % 5 == 4 else solution)
+        nbformat.write(nb, folder / f"{A}.ipynb")
     return course
 
 
@@ -88,6 +102,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--students", type=int, default=30)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--never-ending", type=int, default=1,
+                    help="submissions with an answer cell that never ends")
     ap.add_argument("--repeat", type=int, default=2,
                     help="pairs of runs, alternating which side goes first (median taken)")
     args = ap.parse_args()
@@ -99,7 +115,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="somabot-bench-class-") as tmp:
         for r in range(args.repeat):
             for side in order[r % 2]:
-                course = _course(Path(tmp, f"{side}{r}"), n)
+                course = _course(Path(tmp, f"{side}{r}"), n, args.never_ending)
                 began = time.perf_counter()
                 if side == "serial":
                     _run(course, str(BIN / "nbgrader"), "autograde", A,
@@ -129,8 +145,9 @@ def main() -> None:
     writing = sum(s["writing_seconds"] for s in graded) / n_all
     rounds = math.ceil(n / args.workers)
     startup = max(0.0, t_parallel - max(rounds * grading, n * writing))
-    print(f"{n} submissions of {A} on {os.cpu_count()} cores, seed {SEED}, scores equal in "
-          f"every run; median of {args.repeat}:")
+    print(f"{n} submissions of {A} ({args.never_ending} never ending) on "
+          f"{os.cpu_count()} cores, seed {SEED}, scores equal in every run; median of "
+          f"{args.repeat}:")
     print(f"  nbgrader autograde (serial)           {t_serial:7.1f} s   "
           f"{t_serial / n:5.2f} s per submission")
     print(f"  somabot course autograde --workers {args.workers}  {t_parallel:7.1f} s   "

@@ -275,19 +275,23 @@ def test_one_submission_outlasting_the_timeout_costs_only_itself(tmp_path):
     nbgrader(course, "generate_assignment", A, "--force")
     solution = read(course.parent / "solutions" / A / notebook_name(A))
     submit(course, A, "good", solution)
-    # Its first answer cell loops: grading it takes at least that cell's time limit.
-    submit(course, A, "hang", with_answers(solution, {
-        "arrow_after": "while True:\n    pass\n"}))
+    # Every answer cell loops: grading it takes at least eight times a cell's time
+    # limit (20 s), far more than the honest one, even on a loaded machine.
+    loops = {c.metadata.nbgrader["grade_id"]: "while True:\n    pass\n"
+             for c in solution.cells if c.get("metadata", {}).get("nbgrader", {}).get(
+                 "solution")}
+    assert len(loops) >= 8
+    submit(course, A, "hang", with_answers(solution, loops))
     before = set(glob.glob("/tmp/somabot-*"))
-    code, data, err = autograde(course, "--timeout", "8")
+    code, data, err = autograde(course, "--timeout", "90")
     assert code == 0, err[-3000:]
     result = by_student(data)
     assert result["good"]["status"] == "graded" and result["good"]["score"] == 20
     assert result["hang"]["status"] == "zero" and result["hang"]["score"] == 0
-    assert "longer than 8 s" in result["hang"]["error"]
+    assert "longer than 90 s" in result["hang"]["error"]
     assert all(s == 0 for s, _ in scores(course, A, "hang").values())
     outputs = cell_outputs(course, "hang")
-    assert all("longer than 8 s" in o[0]["evalue"] for o in outputs.values()), outputs
+    assert all("longer than 90 s" in o[0]["evalue"] for o in outputs.values()), outputs
     assert set(glob.glob("/tmp/somabot-*")) <= before, "the run left scratch folders"
 
 
