@@ -3,6 +3,9 @@
 Run it in the nbgrader course directory (or pass ``--course``), like ``nbgrader
 autograde``; see :mod:`somabot.grading.classroom` for how the work is split between the
 Dask workers and the one process that writes the gradebook.
+
+``somabot course exchange``: lay out (as root, once) nbgrader's exchange for a class on
+one machine so that no student can rename or pre-empt it (:mod:`somabot.grading.exchange`).
 """
 
 from __future__ import annotations
@@ -57,6 +60,13 @@ def _autograde(args: argparse.Namespace) -> int:
     return EXIT_FAILED if report.count("failed") else 0
 
 
+def _exchange(args: argparse.Namespace) -> int:
+    from somabot.grading import exchange
+
+    layout = exchange.prepare(args.root, args.course, args.instructor, args.graders)
+    return emit(args, layout.to_dict(), layout.summary())
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     course = sub.add_parser("course", help="instructor commands for the nbgrader course",
                             description="Instructor commands for the nbgrader course.")
@@ -86,3 +96,21 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the nbgrader course directory (default: the current directory)")
     add_json_flag(p)
     p.set_defaults(func=_autograde)
+
+    p = commands.add_parser(
+        "exchange", help="lay out nbgrader's exchange so no student can rename or forge it",
+        description="Create or repair, as root, nbgrader's file-system exchange of one "
+        "course: ROOT root's 0755 (only root makes a course), ROOT/COURSE and its "
+        "outbound (0755), inbound (1733: students drop a folder, cannot list or rename "
+        "one) and feedback (0711) owned by the instructor. Idempotent; refuses a ROOT "
+        "that is, or lies below, a symbolic link or a folder of another account.")
+    p.add_argument("root", metavar="ROOT", help="the exchange root, e.g. /srv/nbgrader/exchange "
+                   "(nbgrader's c.Exchange.root)")
+    p.add_argument("--course", required=True, metavar="ID", help="the nbgrader course id")
+    p.add_argument("--instructor", required=True, metavar="USER",
+                   help="the instructor's Unix account (owns the course folder)")
+    p.add_argument("--graders", metavar="GROUP", default=None,
+                   help="a Unix group whose members may list and collect the inbound "
+                   "(inbound 1753, group GROUP)")
+    add_json_flag(p)
+    p.set_defaults(func=_exchange)

@@ -38,7 +38,8 @@ class FileLimits:
     files: int = 200  #: number of files in one submission
 
 
-def _kind(mode: int) -> str:
+def kind_of(mode: int) -> str:
+    """What a file of this mode is, in words (for a refusal)."""
     for test, name in ((stat.S_ISLNK, "a symbolic link"), (stat.S_ISDIR, "a folder"),
                        (stat.S_ISFIFO, "a named pipe"), (stat.S_ISCHR, "a device"),
                        (stat.S_ISBLK, "a device"), (stat.S_ISSOCK, "a socket")):
@@ -74,7 +75,7 @@ def open_regular(name: str | os.PathLike, *, dir_fd: int | None = None,
     mode = os.fstat(fd).st_mode
     if not stat.S_ISREG(mode):
         os.close(fd)
-        raise SubmissionFileError(f"{shown} is {_kind(mode)}; only regular files are read")
+        raise SubmissionFileError(f"{shown} is {kind_of(mode)}; only regular files are read")
     os.set_blocking(fd, True)
     return fd
 
@@ -89,7 +90,7 @@ def read_fd(fd: int, limit: int, shown: str) -> bytes:
         chunks.append(chunk)
         size += len(chunk)
         if size > limit:
-            raise SubmissionFileError(f"{shown} is larger than {_mb(limit)}, the most a "
+            raise SubmissionFileError(f"{shown} is larger than {megabytes(limit)}, the most a "
                                       "submitted file may be")
 
 
@@ -129,11 +130,12 @@ class Entry:
 
 
 def read_tree(root: str | os.PathLike, limits: FileLimits = FileLimits(), *,
-              dir_fd: int | None = None) -> Iterator[Entry]:
+              dir_fd: int | None = None, owner: int | None = None) -> Iterator[Entry]:
     """Every file below folder ``root`` (itself not a link): regular files with their
-    bytes, everything else (links, pipes, devices, sockets, a file over the bound) as a
-    refused entry with its reason. Past ``limits.total_bytes`` or ``limits.files`` it
-    raises :class:`SubmissionFileError`: the submission as a whole is refused."""
+    bytes, everything else (links, pipes, devices, sockets, a file over the bound, with
+    ``owner`` a file of another account) as a refused entry with its reason. Past
+    ``limits.total_bytes`` or ``limits.files`` it raises :class:`SubmissionFileError`:
+    the submission as a whole is refused."""
     top = open_folder(root, dir_fd=dir_fd)
     total = count = 0
     stack = [(top, "")]
@@ -153,8 +155,18 @@ def read_tree(root: str | os.PathLike, limits: FileLimits = FileLimits(), *,
                         raise SubmissionFileError(
                             f"the submission holds more than {limits.files} files")
                     if not stat.S_ISREG(st.st_mode):
-                        yield Entry(rel, refused=f"{rel} is {_kind(st.st_mode)}; only "
+                        yield Entry(rel, refused=f"{rel} is {kind_of(st.st_mode)}; only "
                                                  "regular files are collected")
+                        continue
+                    if owner is not None and st.st_uid != owner:
+                        # a hard link to someone else's file, or a file another
+                        # account put into this folder: not the submitter's work
+                        yield Entry(rel, refused=f"{rel} belongs to another account")
+                        continue
+                    if st.st_size > limits.file_bytes:  # not even read
+                        yield Entry(rel, refused=f"{rel} is larger than "
+                                                 f"{megabytes(limits.file_bytes)}, the most a "
+                                                 "submitted file may be")
                         continue
                     try:
                         data = read_regular(name, limits.file_bytes, dir_fd=fd, shown=rel)
@@ -164,7 +176,7 @@ def read_tree(root: str | os.PathLike, limits: FileLimits = FileLimits(), *,
                     total += len(data)
                     if total > limits.total_bytes:
                         raise SubmissionFileError(
-                            f"the submission is larger than {_mb(limits.total_bytes)} in all")
+                            f"the submission is larger than {megabytes(limits.total_bytes)} in all")
                     yield Entry(rel, data=data)
             finally:
                 if fd != top:
@@ -175,5 +187,54 @@ def read_tree(root: str | os.PathLike, limits: FileLimits = FileLimits(), *,
         os.close(top)
 
 
-def _mb(n: int) -> str:
+def megabytes(n: int) -> str:
+    """n bytes, in words."""
     return f"{n / (1024 * 1024):.3g} MB"
+
+
+@dataclass(frozen=True)
+class TreeState:
+    """What :func:`tree_state` found below a folder, without reading any file."""
+
+    newest_change_ns: int  #: newest ctime of the folder and everything in it
+    entries: int  #: files, folders, links ... below it
+    bytes: int  #: regular files within ``FileLimits.file_bytes`` (what would be read)
+
+
+def tree_state(root: str | os.PathLike, limits: FileLimits = FileLimits(), *,
+               dir_fd: int | None = None) -> TreeState:
+    """The newest change time (``st_ctime``, which the kernel sets and no user can) of
+    folder ``root`` and of everything below it, by ``lstat`` only: never through a link,
+    never opening a file. Past ``limits.files`` entries or ``limits.total_bytes`` it
+    raises :class:`SubmissionFileError`, as :func:`read_tree` would."""
+    top = open_folder(root, dir_fd=dir_fd)
+    newest = os.fstat(top).st_ctime_ns
+    entries = size = 0
+    stack = [(top, "")]
+    try:
+        while stack:
+            fd, prefix = stack.pop()
+            try:
+                for name in os.listdir(fd):
+                    rel = os.path.join(prefix, name) if prefix else name
+                    st = os.stat(name, dir_fd=fd, follow_symlinks=False)
+                    newest = max(newest, st.st_ctime_ns)
+                    entries += 1
+                    if entries > limits.files:
+                        raise SubmissionFileError(
+                            f"the submission holds more than {limits.files} files and folders")
+                    if stat.S_ISDIR(st.st_mode):
+                        stack.append((open_folder(name, dir_fd=fd, shown=rel), rel))
+                    elif stat.S_ISREG(st.st_mode) and st.st_size <= limits.file_bytes:
+                        size += st.st_size
+                        if size > limits.total_bytes:
+                            raise SubmissionFileError("the submission is larger than "
+                                                      f"{megabytes(limits.total_bytes)} in all")
+            finally:
+                if fd != top:
+                    os.close(fd)
+    finally:
+        for fd, _ in stack:
+            os.close(fd)
+        os.close(top)
+    return TreeState(newest, entries, size)
