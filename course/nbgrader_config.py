@@ -58,6 +58,10 @@ c.Autograde.autograde_preprocessors = [
     CheckCellMetadata,
 ]
 
+# Collect takes a submission only from the account it names, at its files' own time,
+# regular files only (somabot.grading.exchange; the hub's common config sets the rest).
+c.ExchangeFactory.collect = "somabot.grading.exchange.StrictCollect"
+
 # Released notebooks are plain exercises: no solution, no hidden test.
 c.ClearSolutions.code_stub = {"python": "# YOUR CODE HERE\nraise NotImplementedError()"}
 c.ClearSolutions.text_stub = "YOUR ANSWER HERE"
