@@ -553,15 +553,3 @@ def test_every_refusal_is_shown_to_the_instructor(klass):
     assert f"{COURSE} {k.name('alice')} {UNIT}" in listing
     assert "Traceback" not in listing
 
-
-def test_zz_dump(klass):
-    k = klass
-    for key in ("collect1", "collect2", "collect3", "list", "collect_unsafe"):
-        print(f"==== {key}\n{k.out[key].stderr}")
-    print("==== submit_big\n", k.out["submit_big"].stderr)
-    print("==== spam 11\n", k.out["spam_submits"][10].stderr)
-    print("==== submit_link\n", k.out["submit_link"].stderr)
-    print("==== prepare\n", k.out["prepare"].stdout)
-    print("==== renamer\n", k.out["renamer"])
-    for r in k.out["refusals"][:12]:
-        print(r)
