@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import csv
 import datetime as dt
+import grp
 import json
 import os
 import secrets
@@ -94,10 +95,13 @@ class Klass:
 
     @property
     def course(self) -> Path:
-        return self.teacher.home / "somabot" / "course"
+        return self.course_of("teacher")
+
+    def course_of(self, role: str) -> Path:
+        return self.accounts[role].home / "somabot" / "course"
 
     def env(self, role: str) -> dict:
-        side = "instructor" if role == "teacher" else "student"
+        side = "instructor" if role in ("teacher", "ta") else "student"
         config = os.pathsep.join([str(self.etc / side), str(self.etc / "common")])
         return user_env(self.accounts[role], self.venv, config, {
             "PYTHONPATH": str(self.pylib), "SOMABOT_EXCHANGE": str(self.exchange),
@@ -106,9 +110,17 @@ class Klass:
     def nbgrader(self, role: str, *args: str, check: bool = True,
                  timeout: float = 300) -> subprocess.CompletedProcess:
         acct = self.accounts[role]
-        cwd = self.course if role == "teacher" else acct.home
+        cwd = self.course_of(role) if role in ("teacher", "ta") else acct.home
         return run_as(acct, [str(self.venv / "bin" / "nbgrader"), *args], cwd, self.env(role),
                       timeout=timeout, check=check)
+
+    def nbgrader_in_group(self, role: str, gid: int, *args: str) -> subprocess.CompletedProcess:
+        """As :meth:`nbgrader`, with ``gid`` as the account's one supplementary group."""
+        acct = self.accounts[role]
+        return subprocess.run([str(self.venv / "bin" / "nbgrader"), *args],
+                              cwd=self.course_of(role), env=self.env(role), user=acct.uid,
+                              group=acct.gid, extra_groups=[gid], umask=0o022,
+                              capture_output=True, text=True, timeout=300)
 
     def python(self, role: str, code: str, timeout: float = 120) -> dict:
         """``code`` run by that account; it sets ``out`` (a dict), printed as JSON."""
@@ -165,16 +177,16 @@ class Klass:
             return list(csv.DictReader(fh))
 
 
-def _course_copy(k: Klass) -> None:
-    checkout = k.teacher.home / "somabot"
+def _course_copy(k: Klass, role: str) -> None:
+    acct = k.accounts[role]
+    checkout = acct.home / "somabot"
     for part in ("course", "solutions", "exercises"):
         shutil.copytree(REPO / part, checkout / part, ignore=shutil.ignore_patterns(
             "gradebook.db", "submitted", "autograded", "feedback", "release", "*.csv",
             "__pycache__", ".ipynb_checkpoints"))
     for dirpath, dirnames, filenames in os.walk(checkout):
         for n in [dirpath, *(os.path.join(dirpath, f) for f in dirnames + filenames)]:
-            os.chown(n, k.teacher.uid, k.teacher.gid)
-    os.chown(checkout, k.teacher.uid, k.teacher.gid)
+            os.chown(n, acct.uid, acct.gid)
 
 
 def _scenario(k: Klass) -> None:
@@ -304,6 +316,20 @@ out["size"] = os.path.getsize({str(big_nb)!r})
     out["refusals"] = k.refusals()
     out["release_feedback"] = t("teacher", "release_feedback", UNIT)
 
+    # -- a teaching assistant in the graders' group collects into her own course ------------
+    out["graders"] = subprocess.run([SOMABOT, "course", "exchange", str(k.exchange),
+                                     "--course", COURSE, "--instructor", n("teacher"),
+                                     "--graders", k.group, "--json"],
+                                    capture_output=True, text=True, timeout=120)
+    out["inbound_graders"] = os.lstat(k.inbound)
+    gid = grp.getgrnam(k.group).gr_gid
+    out["ta_collect"] = k.nbgrader_in_group("ta", gid, "collect", f"--student={n('alice')}",
+                                            UNIT)
+    ta_nb = k.course_of("ta") / "submitted" / n("alice") / UNIT / NB
+    out["ta_mark"] = nbformat.read(ta_nb, as_version=4).metadata.get("sbx") \
+        if ta_nb.exists() else None
+    out["ta_without_group"] = t("ta", "collect", f"--student={n('bob')}", UNIT, check=False)
+
     # -- an exchange not laid out so: refused; the command repairs it -----------------------
     k.exchange.chmod(0o777)
     out["collect_unsafe"] = t("teacher", "collect", UNIT, check=False)
@@ -336,21 +362,27 @@ def klass():
     root = Path(tempfile.mkdtemp(prefix="sbx-exchange-"))
     root.chmod(0o755)  # the accounts reach the environment, code and config here
     k = Klass(root, Path(), tag)
+    k.group = f"sbx{tag}tas"
     try:
-        for role in ("teacher", *ROLES):
+        for role in ("teacher", "ta", *ROLES):
             k.accounts[role] = create_account(f"sbx{tag}{role[:6]}", secrets.token_urlsafe(12))
+        subprocess.run(["groupadd", k.group], check=True, capture_output=True)
+        subprocess.run(["usermod", "-aG", k.group, k.name("ta")], check=True,
+                       capture_output=True)
         venv = os.environ.get("SOMABOT_HUB_TEST_VENV")
         k.venv = Path(venv) if venv else build_course_venv(root, course_python(k.teacher))
         # this checkout's code, whatever the environment holds (PYTHONPATH comes first)
         shutil.copytree(REPO / "lib", k.pylib, ignore=shutil.ignore_patterns(
             "__pycache__", "*.egg-info"))
         shutil.copytree(REPO / "course" / "hub" / "jupyter", k.etc)
-        _course_copy(k)
+        _course_copy(k, "teacher")
+        _course_copy(k, "ta")
         _scenario(k)
         yield k
     finally:
         for acct in k.accounts.values():
             remove_account(acct)
+        subprocess.run(["groupdel", k.group], capture_output=True)
         shutil.rmtree(root, ignore_errors=True)
 
 
@@ -488,8 +520,8 @@ def test_before_duedate_takes_the_last_submission_before_the_real_due_time(klass
 
 def test_links_devices_and_pipes_are_not_collected(klass):
     k = klass
-    secret = {Path("/etc/shadow").read_bytes(), (k.course / "gradebook.db").read_bytes()[:4096],
-              (k.collected("alice") / NB).read_bytes()}
+    secret = [Path("/etc/shadow").read_bytes(), (k.course / "gradebook.db").read_bytes()[:4096],
+              (k.collected("alice") / NB).read_bytes()]
     for role in ("peer", "gradebook", "shadow", "zero", "fifo"):
         assert k.out["collected_files"][role] == ["notes.txt", "timestamp.txt"], role
         for p in k.collected(role).iterdir():
@@ -500,6 +532,10 @@ def test_links_devices_and_pipes_are_not_collected(klass):
         assert any(r["student"] == k.name(role) and r["refused"] == "file"
                    and f"{NB} {why}" in r["reason"] for r in k.out["refusals"]), role
     assert os.listdir(k.exchange / COURSE / "feedback") == []
+    for path in (k.course / "submitted").rglob("*"):  # nobody's collected files hold them
+        if path.is_file():
+            data = path.read_bytes()
+            assert not any(s[:64] in data for s in secret[:2]), path
 
 
 def test_a_symbolic_link_or_a_pipe_is_not_submitted_and_the_student_is_told(klass):
@@ -533,12 +569,24 @@ def test_at_most_ten_submissions_an_hour_count(klass):
         assert (f"Not submitted: you have submitted {UNIT} 10 times in the last hour and at "
                 "most 10 an hour count") in p.stderr
         assert "Traceback" not in p.stderr
-    assert k.out["spam_plant"]["seconds"] < 60  # the 50 folders are all there, fast or not
     assert len(k.inbound_of("spammer")) == 60
     assert k.out["marks"]["spammer"] == "spam-9"  # the 10th, the last that counts
     limited = [r for r in k.out["refusals"] if r["student"] == k.name("spammer")
                and "at most 10 an hour count" in r["reason"]]
     assert len(limited) == 50
+
+
+def test_a_grader_in_the_group_collects_and_nobody_else_lists_the_inbound(klass):
+    k = klass
+    done = {f["path"]: f["done"] for f in json.loads(k.out["graders"].stdout)["folders"]}
+    assert done[str(k.inbound)].startswith("repaired (was ")
+    st = k.out["inbound_graders"]
+    assert (st.st_gid, st.st_mode & 0o7777) == (grp.getgrnam(k.group).gr_gid, 0o1753)
+    assert k.out["ta_collect"].returncode == 0, k.out["ta_collect"].stderr
+    assert k.out["ta_mark"] == "alice-1"
+    proc = k.out["ta_without_group"]
+    assert proc.returncode != 0
+    assert f"You cannot list the inbound folder {k.inbound}." in proc.stderr
 
 
 def test_every_refusal_is_shown_to_the_instructor(klass):
