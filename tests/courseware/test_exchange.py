@@ -17,6 +17,9 @@ instructor:
   the gradebook, to ``/etc/shadow``; one that is ``/dev/zero``; a named pipe;
 * 12 ``nbgrader submit`` in a row and 50 folders written straight into the inbound;
 * a 95 MB notebook, through ``nbgrader submit`` and straight into the inbound.
+
+The pieces (the rate rule, the tree walk that finds a submission's time, the layout
+check) are also tested on their own, at the end.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from somabot.grading import files
+from somabot.grading import exchange, files
 
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "tests" / "hub"))
@@ -51,11 +54,9 @@ from hubkit import (  # noqa: E402
     user_env,
 )
 
-pytestmark = [
-    pytest.mark.skipif(os.geteuid() != 0, reason="needs root: creates Unix accounts"),
-    pytest.mark.skipif(shutil.which("useradd") is None, reason="needs useradd"),
-    pytest.mark.timeout(1800),
-]
+pytestmark = pytest.mark.timeout(1800)
+needs_root = pytest.mark.skipif(os.geteuid() != 0 or shutil.which("useradd") is None,
+                                reason="needs root and useradd: creates Unix accounts")
 
 UNIT = "unit1-translation"
 NB = f"{UNIT}.ipynb"
@@ -358,6 +359,8 @@ def _seconds_late(k: Klass, role: str) -> float:
 
 @pytest.fixture(scope="module")
 def klass():
+    if os.geteuid() != 0 or shutil.which("useradd") is None:
+        pytest.skip("needs root and useradd: creates Unix accounts")
     tag = secrets.token_hex(3)
     root = Path(tempfile.mkdtemp(prefix="sbx-exchange-"))
     root.chmod(0o755)  # the accounts reach the environment, code and config here
@@ -601,3 +604,87 @@ def test_every_refusal_is_shown_to_the_instructor(klass):
     assert f"{COURSE} {k.name('alice')} {UNIT}" in listing
     assert "Traceback" not in listing
 
+
+
+# -- the pieces, on their own ------------------------------------------------------------
+
+
+def _subs(student: str, seconds: list[float]) -> list[exchange.Submission]:
+    t0 = dt.datetime(2027, 1, 15, 12)
+    return [exchange.Submission(f"{student}+{UNIT}+{i}", student, UNIT,
+                                t0 + dt.timedelta(seconds=x)) for i, x in enumerate(seconds)]
+
+
+def test_the_rate_limit_counts_ten_in_any_hour_oldest_first():
+    burst = _subs("bob", [float(i) for i in range(12)] + [3601.0, 3602.0, 7300.0])
+    other = _subs("carol", [5.0])
+    forged = _subs("bob", [0.5])[0]
+    forged.refused = "it was made by mallory, not by bob"
+    exchange.rate_limit(burst + other + [forged])
+    assert [s.refused is None for s in burst] == [True] * 10 + [False, False] + [True] * 3
+    assert "at most 10 an hour count" in burst[10].refused
+    assert other[0].refused is None
+    assert forged.refused.startswith("it was made by")  # not counted, not changed
+
+
+def test_the_submission_time_is_the_newest_change_and_a_user_cannot_set_it_back(tmp_path):
+    sub = tmp_path / "sub" / "deep"
+    sub.mkdir(parents=True)
+    (sub / "a.ipynb").write_text("{}")
+    first = files.tree_state(tmp_path).newest_change_ns
+    time.sleep(0.05)
+    before = time.time_ns()
+    os.utime(sub / "a.ipynb", (946684800, 946684800))  # "written in 2000"
+    state = files.tree_state(tmp_path)
+    assert os.stat(sub / "a.ipynb").st_mtime == 946684800
+    assert state.newest_change_ns > first
+    assert state.newest_change_ns >= before - 20_000_000  # the kernel's coarse clock
+    assert (state.entries, state.bytes) == (3, 2)
+
+
+def test_the_tree_walk_stops_past_the_bounds_without_reading(tmp_path):
+    limits = files.FileLimits(file_bytes=100, total_bytes=150, files=4)
+    (tmp_path / "big.ipynb").write_bytes(b"x" * 1000)  # over file_bytes: not counted
+    (tmp_path / "a").write_bytes(b"x" * 100)
+    assert files.tree_state(tmp_path, limits).bytes == 100
+    (tmp_path / "b").write_bytes(b"x" * 100)
+    with pytest.raises(files.SubmissionFileError, match="larger than"):
+        files.tree_state(tmp_path, limits)
+    (tmp_path / "b").unlink()
+    for name in ("c", "d", "e"):
+        (tmp_path / name).mkdir()
+    with pytest.raises(files.SubmissionFileError, match="more than 4 files"):
+        files.tree_state(tmp_path, limits)
+    os.symlink("/dev/zero", tmp_path / "c" / "z")
+    assert not any(e.data for e in files.read_tree(tmp_path / "c"))
+
+
+@needs_root
+def test_a_file_of_another_account_is_left_out(tmp_path):
+    (tmp_path / "mine.ipynb").write_text("{}")
+    (tmp_path / "theirs.ipynb").write_text("{}")
+    os.chown(tmp_path / "theirs.ipynb", 65534, 65534)
+    entries = {e.relpath: e for e in files.read_tree(tmp_path, owner=0)}
+    assert entries["mine.ipynb"].data == b"{}"
+    assert entries["theirs.ipynb"].refused == "theirs.ipynb belongs to another account"
+
+
+@needs_root
+def test_the_layout_check_names_what_is_wrong(tmp_path):
+    root = tmp_path / "ex"
+    assert exchange.layout_problem(str(root), COURSE) == f"{root} does not exist"
+    for sub in ("", "outbound", "inbound", "feedback"):
+        (root / COURSE / sub).mkdir(parents=True, exist_ok=True)
+    (root / COURSE / "inbound").chmod(0o1733)
+    (root / COURSE / "feedback").chmod(0o711)
+    assert exchange.layout_problem(str(root), COURSE) is None
+    root.chmod(0o777)
+    assert exchange.layout_problem(str(root), COURSE) == (
+        f"{root} is writable by other accounts than root")
+    root.chmod(0o755)
+    (root / COURSE / "inbound").chmod(0o733)
+    assert exchange.layout_problem(str(root), COURSE) == (
+        f"{root / COURSE / 'inbound'} lacks the sticky bit")
+    (root / COURSE / "inbound").chmod(0o1733)
+    os.chown(root / COURSE / "feedback", 65534, 65534)
+    assert "feedback belongs to" in exchange.layout_problem(str(root), COURSE)
