@@ -533,10 +533,10 @@ class StrictSubmit(_InLayout, ExchangeSubmit):
                       f"after {again:%H:%M} UTC.")
 
     def copy_files(self):
-        self.check_rate()
-        self.check_files()
         dest = os.path.join(self.inbound_path, self.assignment_filename)
         try:
+            self.check_rate()
+            self.check_files()
             super().copy_files()
             os.chmod(dest, 0o755)
         except OSError as exc:
