@@ -83,7 +83,12 @@ class ExternalCluster:
             if all(files):
                 return Security(tls_ca_file=self.tls_ca_file, tls_client_cert=self.tls_cert,
                                 tls_client_key=self.tls_key, require_encryption=True)
-            return Security()  # dask's own distributed.comm.tls configuration
+            security = Security()  # dask's own distributed.comm.tls configuration
+            if not (security.tls_ca_file and security.tls_client_cert):
+                raise InputError("a tls:// scheduler needs --tls-ca-file, --tls-cert and "
+                                 "--tls-key (the files the cluster was started with), or "
+                                 "dask's distributed.comm.tls configuration")
+            return security
         if any(files):
             raise InputError(f"TLS credentials were given, but the scheduler address "
                              f"{self.address} is not tls://")
@@ -107,7 +112,7 @@ def cluster_client(workers: int | None, external: ExternalCluster | None) -> Ite
             security = external.security()
             try:
                 client = Client(external.address, timeout="10s", security=security)
-            except (OSError, TimeoutError, ValueError) as exc:
+            except (OSError, TimeoutError, ValueError, TypeError) as exc:
                 raise InputError(f"cannot reach the Dask scheduler at {external.address} "
                                  f"({type(exc).__name__}: {exc})") from None
             try:
