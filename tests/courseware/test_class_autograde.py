@@ -12,7 +12,6 @@ A submission whose grading outlasts ``--timeout`` fails alone.
 from __future__ import annotations
 
 import contextlib
-import glob
 import json
 import os
 import shutil
@@ -69,11 +68,13 @@ MIX = {
 }
 
 
-def autograde(course: Path, *args: str, timeout: float = 600) -> tuple[int, dict, str]:
+def autograde(course: Path, *args: str, timeout: float = 600,
+              tmpdir: Path | None = None) -> tuple[int, dict, str]:
     proc = subprocess.run([os.path.join(BIN, "somabot"), "course", "autograde", A,
                            "--workers", "2", "--seed", str(SEED), "--json", *args],
-                          cwd=course, env=env(), capture_output=True, text=True,
-                          timeout=timeout)
+                          cwd=course, env=dict(env(), **({"TMPDIR": str(tmpdir)} if tmpdir
+                                                         else {})),
+                          capture_output=True, text=True, timeout=timeout)
     try:
         data = json.loads(proc.stdout)
     except ValueError:
@@ -282,8 +283,9 @@ def test_one_submission_outlasting_the_timeout_costs_only_itself(tmp_path):
                  "solution")}
     assert len(loops) >= 8
     submit(course, A, "hang", with_answers(solution, loops))
-    before = set(glob.glob("/tmp/somabot-*"))
-    code, data, err = autograde(course, "--timeout", "90")
+    tmp = tmp_path / "tmp"  # every temporary file of the run, and only those
+    tmp.mkdir()
+    code, data, err = autograde(course, "--timeout", "90", tmpdir=tmp)
     assert code == 0, err[-3000:]
     result = by_student(data)
     assert result["good"]["status"] == "graded" and result["good"]["score"] == 20
@@ -292,7 +294,8 @@ def test_one_submission_outlasting_the_timeout_costs_only_itself(tmp_path):
     assert all(s == 0 for s, _ in scores(course, A, "hang").values())
     outputs = cell_outputs(course, "hang")
     assert all("longer than 90 s" in o[0]["evalue"] for o in outputs.values()), outputs
-    assert set(glob.glob("/tmp/somabot-*")) <= before, "the run left scratch folders"
+    left = [p for p in tmp.rglob("*") if "dask-scratch-space" not in p.parts]
+    assert not left, f"the run left temporary files: {left}"
 
 
 #: student -> how the submitted folder is broken, and the words of its reason
@@ -444,8 +447,7 @@ def test_an_existing_cluster_by_its_address(tmp_path):
                    address, "--seed", str(SEED), "--json"]
         proc = subprocess.run(command, cwd=course, env=env(), capture_output=True, text=True,
                               timeout=120)
-        assert proc.returncode == 2 and "cannot reach the Dask scheduler" in proc.stderr, \
-            "a TLS scheduler was reached without credentials"
+        assert proc.returncode == 2 and "needs --tls-ca-file" in proc.stderr, proc.stderr
         proc = subprocess.run(command + tls, cwd=course, env=env(), capture_output=True,
                               text=True, timeout=600)
         assert proc.returncode == 0, proc.stderr[-3000:]
