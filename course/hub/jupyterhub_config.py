@@ -1,9 +1,8 @@
 """JupyterHub for a somabot class: PAM accounts, one JupyterLab per Unix user, nbgrader.
 
-Start it as root from its state directory (the sqlite database, the cookie secret and
-the proxy's pid file are written to the working directory):
+Start it as root (course/hub/README.md, step 6):
 
-    cd /srv/somabot/hub && jupyterhub -f /path/to/course/hub/jupyterhub_config.py
+    jupyterhub -f /path/to/course/hub/jupyterhub_config.py
 
 Everything specific to a site comes from environment variables, with the defaults of
 the layout in README.md; ports and addresses are JupyterHub's own options
@@ -11,19 +10,26 @@ the layout in README.md; ports and addresses are JupyterHub's own options
 
 SOMABOT_ROSTER       the class roster, CSV with a header ``id,first_name,last_name,email``
                      (the same file ``nbgrader db student import`` reads); only these
-                     accounts and the instructors may log in
+                     accounts, the instructors and the graders may log in
 SOMABOT_INSTRUCTORS  comma-separated Unix names of the instructors (formgrader users)
+SOMABOT_GRADERS      comma-separated Unix names of teaching assistants: the instructors'
+                     configuration and course, their own accounts (optional)
 SOMABOT_VENV         the environment every single-user server runs from; it must be
                      readable and executable by every account (never under /root)
 SOMABOT_JUPYTER_ETC  this directory's ``jupyter/`` (or its copy, e.g. /etc/somabot/jupyter):
-                     ``common/`` (nbgrader's exchange), ``student/``, ``instructor/``
-SOMABOT_COURSE_ROOT  the nbgrader course root, inside the instructor's home (``~`` is the
-                     instructor's home): the formgrader's course
+                     ``common/`` (nbgrader's exchange, terminals), ``student/``, ``instructor/``
+SOMABOT_COURSE_ROOT  the nbgrader course root as the instructors and graders reach it
+                     inside their homes (``~`` is each one's home): the formgrader's course
+SOMABOT_HUB_STATE    the hub's own files: database, cookie secret, proxy pid (made 0700,
+                     the database 0600: the hub's tokens and sessions are in it)
+SOMABOT_STUDENT_MEMORY  memory of one student's server with all its kernels (default 2G)
+SOMABOT_STUDENT_TASKS   processes and threads of one student's server (default 512)
 SOMABOT_HUB_ADMINS   optional comma-separated hub administrators (not the instructors)
 """
 
 import csv
 import os
+import sys
 from pathlib import Path
 
 c = get_config()  # noqa: F821 - provided by traitlets when JupyterHub loads this file
@@ -46,25 +52,60 @@ def _roster(path: str) -> set[str]:
 
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))  # somabot_hub/: the cgroup spawner
+from somabot_hub.cgroups import parse_size  # noqa: E402
+from somabot_hub.spawner import CgroupSpawner  # noqa: E402
+
 ROSTER = os.environ.get("SOMABOT_ROSTER", "/srv/somabot/roster.csv")
 INSTRUCTORS = _names("SOMABOT_INSTRUCTORS") or {"instructor"}
+GRADERS = _names("SOMABOT_GRADERS") - INSTRUCTORS
 VENV = Path(os.environ.get("SOMABOT_VENV", "/opt/somabot/venv"))
 ETC = Path(os.environ.get("SOMABOT_JUPYTER_ETC", str(HERE / "jupyter")))
 COURSE_ROOT = os.environ.get("SOMABOT_COURSE_ROOT", "~/somabot/course")
+STATE = Path(os.environ.get("SOMABOT_HUB_STATE", "/srv/somabot/hub"))
+try:
+    STUDENT_MEMORY = parse_size(os.environ.get("SOMABOT_STUDENT_MEMORY", "2G"))
+    STUDENT_TASKS = int(os.environ.get("SOMABOT_STUDENT_TASKS", "512"))
+except ValueError as e:
+    raise SystemExit(f"SOMABOT_STUDENT_MEMORY / SOMABOT_STUDENT_TASKS: {e}") from None
 
 if not (VENV / "bin" / "jupyterhub-singleuser").exists():
     raise SystemExit(f"SOMABOT_VENV={VENV}: no bin/jupyterhub-singleuser there "
                      "(install the course environment first, see course/hub/README.md)")
-STUDENTS = _roster(ROSTER) - INSTRUCTORS
+STUDENTS = _roster(ROSTER) - INSTRUCTORS - GRADERS
+STAFF = INSTRUCTORS | GRADERS
+
+# -- The hub's state: its database holds every user's API tokens and sessions, the
+# cookie secret signs the login cookies. Readable by the hub (root) only.
+STATE.mkdir(parents=True, exist_ok=True)
+os.chown(STATE, 0, 0)
+STATE.chmod(0o700)
+_db = STATE / "jupyterhub.sqlite"
+# Made before SQLAlchemy opens it, with mode 0600 (sqlite would create it 0644 under
+# root's umask 022); sqlite gives its journal the database file's mode.
+os.close(os.open(_db, os.O_CREAT | os.O_WRONLY, 0o600))
+for _f in STATE.iterdir():
+    if _f.is_file() and not _f.is_symlink():
+        _f.chmod(0o600)
+c.JupyterHub.db_url = f"sqlite:///{_db}"
+c.JupyterHub.cookie_secret_file = str(STATE / "jupyterhub_cookie_secret")
+c.ConfigurableHTTPProxy.pid_file = str(STATE / "jupyterhub-proxy.pid")
+
+# -- A hub restart (an upgrade, a config change, a crash) leaves the servers and their
+# kernels running: the restarted hub finds them from the database (each server's pid
+# and cgroup) and puts their routes back into the proxy it starts.
+c.JupyterHub.cleanup_servers = False
 
 # Unix accounts and their passwords (PAM); each user's server runs as that user.
 c.JupyterHub.authenticator_class = "pam"
-c.Authenticator.allowed_users = STUDENTS | INSTRUCTORS
+c.Authenticator.allowed_users = STUDENTS | STAFF
 c.Authenticator.admin_users = _names("SOMABOT_HUB_ADMINS")
 # A PAM session (pam_systemd, pam_limits ...) is not needed to run a notebook server.
 c.PAMAuthenticator.open_sessions = False
 
-c.JupyterHub.spawner_class = "localprocess"
+# Every server in a cgroup of its own (somabot_hub/cgroups.py says why not rlimits);
+# students' with enforced memory and task limits, staff's unlimited (they grade).
+c.JupyterHub.spawner_class = CgroupSpawner
 c.Spawner.cmd = [str(VENV / "bin" / "jupyterhub-singleuser")]
 c.Spawner.notebook_dir = "~"
 c.Spawner.default_url = "/lab"
@@ -74,15 +115,27 @@ c.Spawner.http_timeout = 90
 
 
 def _role(spawner) -> str:
-    return "instructor" if spawner.user.name in INSTRUCTORS else "student"
+    return "instructor" if spawner.user.name in STAFF else "student"
 
 
 def _config_path(spawner) -> str:
     # Role first: students get the formgrader and "create assignment" switched off;
-    # common holds nbgrader's exchange (root, course id) for everybody.
+    # common holds nbgrader's exchange (root, course id) and the terminal for everybody.
     return os.pathsep.join([str(ETC / _role(spawner)), str(ETC / "common")])
 
 
+def _pre_spawn(spawner) -> None:
+    if _role(spawner) == "student":
+        spawner.mem_limit, spawner.tasks_limit = STUDENT_MEMORY, STUDENT_TASKS
+        spawner.popen_kwargs = {"umask": 0o022}
+    else:
+        spawner.mem_limit, spawner.tasks_limit = None, None
+        # The shared course directory (setgid, group somabot-graders): what one grader
+        # writes, the others can change.
+        spawner.popen_kwargs = {"umask": 0o007}
+
+
+c.Spawner.pre_spawn_hook = _pre_spawn
 c.Spawner.environment = {
     # nbgrader runs alembic and the kernels from PATH: the course environment first.
     "PATH": f"{VENV / 'bin'}:/usr/local/bin:/usr/bin:/bin",

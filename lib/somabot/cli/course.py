@@ -1,8 +1,10 @@
-"""``somabot course autograde``: grade a whole class's submissions in parallel on Dask.
+"""``somabot course``: instructor commands for the nbgrader course.
 
-Run it in the nbgrader course directory (or pass ``--course``), like ``nbgrader
-autograde``; see :mod:`somabot.grading.classroom` for how the work is split between the
-Dask workers and the one process that writes the gradebook.
+``autograde`` grades a whole class's submissions in parallel on Dask; run it in the
+nbgrader course directory (or pass ``--course``), like ``nbgrader autograde``; see
+:mod:`somabot.grading.classroom` for how the work is split between the Dask workers and
+the one process that writes the gradebook. ``export`` writes the gradebook's grades,
+with lateness, as CSV for a spreadsheet, Canvas or Moodle (:mod:`somabot.grading.export`).
 """
 
 from __future__ import annotations
@@ -57,6 +59,45 @@ def _autograde(args: argparse.Namespace) -> int:
     return EXIT_FAILED if report.count("failed") else 0
 
 
+def _export(args: argparse.Namespace) -> int:
+    from somabot.grading import export
+
+    if args.out is not None:
+        export.check_destination(args.out, force=args.force)
+    grades = export.read_grades(args.course, args.assignment)
+    text = export.render(grades, args.format)
+    if args.out is None:
+        sys.stdout.write(text)
+        return 0
+    export.write_atomically(args.out, text)
+    late = sorted({g.student_id for g in grades if g.late})
+    summary = (f"{args.out}: {args.format}, {len({g.student_id for g in grades})} students, "
+               f"{len(args.assignment)} assignment(s); late: {', '.join(late) or 'nobody'}")
+    return emit(args, {"out": args.out, "format": args.format, "rows": len(grades),
+                       "late": late}, summary)
+
+
+def _register_export(commands: argparse._SubParsersAction) -> None:
+    from somabot.grading.export import FORMATS
+
+    p = commands.add_parser(
+        "export", help="the gradebook's grades and lateness as CSV, for Canvas or Moodle",
+        description="Write the grades of the given assignments from the course's nbgrader "
+        "gradebook: 'csv' one row per student and assignment with the score, the due date, "
+        "the submission time, whether it was late, by how much (seconds and h:mm) and the "
+        "penalty; 'canvas' Canvas's gradebook import file; 'moodle' Moodle's CSV grade "
+        "import, lateness in a feedback column. Without --out, to stdout.")
+    p.add_argument("assignment", nargs="+", help="assignment ids, e.g. unit1-translation")
+    p.add_argument("--format", choices=FORMATS, default="csv", help="default: csv")
+    p.add_argument("--out", metavar="FILE", default=None,
+                   help="write FILE (atomically: a temporary file renamed over it)")
+    p.add_argument("--force", action="store_true", help="replace FILE if it exists")
+    p.add_argument("--course", default=".",
+                   help="the nbgrader course directory (default: the current directory)")
+    add_json_flag(p)
+    p.set_defaults(func=_export)
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     course = sub.add_parser("course", help="instructor commands for the nbgrader course",
                             description="Instructor commands for the nbgrader course.")
@@ -86,3 +127,4 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the nbgrader course directory (default: the current directory)")
     add_json_flag(p)
     p.set_defaults(func=_autograde)
+    _register_export(commands)
