@@ -1,21 +1,28 @@
-"""Real pieces for the hub test: Unix accounts, a course environment every account can
-run, a JupyterHub with configurable-http-proxy on loopback, and HTTP as each user.
+"""Real pieces for the hub tests: the guide (course/hub/README.md) run as written, Unix
+accounts, a JupyterHub with configurable-http-proxy on loopback, and HTTP, kernels and
+terminals as each user.
 
-Everything started here is stopped by process id, every account made here is removed
-with its home, also when the test fails.
+The guide's blocks marked ``hub-setup`` run in one bash, in order, with the site values
+of its step 1 given as environment variables (the test's paths, names and ports); the
+``hub-start`` block starts the hub. Everything started here is stopped by process id,
+every account made here is removed with its home, also when the test fails.
 """
 
 from __future__ import annotations
 
 import contextlib
+import grp
 import json
 import os
 import pwd
+import re
+import secrets
 import shutil
 import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +31,49 @@ import requests
 
 REPO = Path(__file__).resolve().parents[2]
 HUB_DIR = REPO / "course" / "hub"
+GUIDE = HUB_DIR / "README.md"
+
+
+def guide_blocks(kind: str) -> list[str]:
+    """The guide's bash blocks marked ``kind`` (```` ```bash hub-setup ````), in order."""
+    blocks = re.findall(r"^```bash " + re.escape(kind) + r"\n(.*?)^```$", GUIDE.read_text(),
+                        re.S | re.M)
+    if not blocks:
+        raise AssertionError(f"{GUIDE} has no bash block marked {kind}")
+    return blocks
+
+
+def source_copy(dest: Path) -> Path:
+    """What the guide calls SRC, a checkout of the repository: a copy (pip builds in the
+    source tree, the repository itself is never written), readable by root."""
+    ignore = shutil.ignore_patterns("__pycache__", "*.egg-info", ".ipynb_checkpoints",
+                                    "gradebook.db", "submitted", "autograded", "feedback",
+                                    "release", "*.csv", "build")
+    for part in ("lib", "course", "solutions", "exercises"):
+        shutil.copytree(REPO / part, dest / part, ignore=ignore)
+    shutil.copy2(HUB_DIR / "roster.example.csv", dest / "course" / "hub")
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy2(REPO / name, dest / name)
+    return dest
+
+
+def run_guide_setup(site_env: dict, log: Path, timeout: float = 1200) -> None:
+    """Every ``hub-setup`` block of the guide, as root, in one ``bash -e``."""
+    script = "set -euo pipefail\n" + "\n".join(guide_blocks("hub-setup"))
+    env = {k: v for k, v in os.environ.items() if k not in site_env}
+    env.update(site_env)
+    with open(log, "w") as fh:
+        proc = subprocess.run(["bash", "-c", script], env=env, stdout=fh,
+                              stderr=subprocess.STDOUT, timeout=timeout, cwd="/")
+    if proc.returncode != 0:
+        raise AssertionError(f"the guide's setup failed ({proc.returncode}):\n"
+                             + log.read_text()[-4000:])
+
+
+def remove_group(name: str) -> None:
+    with contextlib.suppress(KeyError):
+        grp.getgrnam(name)
+        subprocess.run(["groupdel", name], capture_output=True)
 
 
 @dataclass
@@ -87,11 +137,13 @@ def user_env(acct: Account, venv: Path, config_path: str, extra: dict | None = N
     return env
 
 
-def run_as(acct: Account, argv: list[str], cwd: Path, env: dict,
-           timeout: float = 900, check: bool = True) -> subprocess.CompletedProcess:
-    """``argv`` run as that Unix user (no supplementary groups of root's)."""
+def run_as(acct: Account, argv: list[str], cwd: Path, env: dict, timeout: float = 900,
+           check: bool = True, umask: int = 0o022) -> subprocess.CompletedProcess:
+    """``argv`` run as that Unix user, with that user's groups (none of root's), as
+    ``runuser -u USER`` does."""
+    groups = os.getgrouplist(acct.name, acct.gid)
     proc = subprocess.run(argv, cwd=cwd, env=env, user=acct.uid, group=acct.gid,
-                          extra_groups=[], umask=0o022, capture_output=True, text=True,
+                          extra_groups=groups, umask=umask, capture_output=True, text=True,
                           timeout=timeout)
     if check and proc.returncode != 0:
         raise AssertionError(f"{' '.join(argv)} as {acct.name} failed "
@@ -99,67 +151,56 @@ def run_as(acct: Account, argv: list[str], cwd: Path, env: dict,
     return proc
 
 
-def runnable_by(acct: Account, python: str) -> bool:
+def runnable_by_others(python: str) -> bool:
+    """Whether an unprivileged account (``nobody``) can run ``python`` (>= 3.11)."""
+    nobody = pwd.getpwnam("nobody")
     try:
         proc = subprocess.run([python, "-c", "import sys; assert sys.version_info >= (3, 11)"],
-                              user=acct.uid, group=acct.gid, extra_groups=[],
+                              user=nobody.pw_uid, group=nobody.pw_gid, extra_groups=[],
                               capture_output=True, timeout=60, cwd="/")
     except (OSError, subprocess.SubprocessError):
         return False
     return proc.returncode == 0
 
 
-def course_python(acct: Account) -> str:
-    """A Python >= 3.11 that an unprivileged account can run: this interpreter's own
-    installation if its files are open to all, else the system's (pyenv under /root,
-    as on CI, is not)."""
+def course_python() -> str:
+    """The guide's PYTHON: a Python >= 3.11 that unprivileged accounts can run: this
+    interpreter's own installation if its files are open to all, else the system's
+    (pyenv under /root, as on CI, is not)."""
     base = os.path.realpath(getattr(sys, "_base_executable", sys.executable))
     for candidate in (base, "/usr/bin/python3", "/usr/local/bin/python3"):
-        if os.path.exists(candidate) and runnable_by(acct, candidate):
+        if os.path.exists(candidate) and runnable_by_others(candidate):
             return candidate
     raise AssertionError("no Python >= 3.11 that an unprivileged account can run: "
                          "install Debian's python3 and python3-venv (.ci/run does)")
 
 
-def build_course_venv(root: Path, python: str) -> Path:
-    """The course environment for the hub's users, from a copy of the project (pip
-    builds in the source tree; the repository is never written)."""
-    src = root / "somabot-src"
-    shutil.copytree(REPO / "lib", src / "lib",
-                    ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-    for name in ("pyproject.toml", "README.md"):
-        shutil.copy2(REPO / name, src / name)
-    venv = root / "venv"
-    subprocess.run([python, "-m", "venv", str(venv)], check=True, capture_output=True)
-    import jupyterhub  # the single-user side must match the hub's version
-    proc = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", f"{src}[course]",
-                           f"jupyterhub=={jupyterhub.__version__}"],
-                          capture_output=True, text=True, timeout=900)
-    if proc.returncode != 0:
-        raise AssertionError(f"installing the course environment failed:\n{proc.stderr}")
-    return venv
+def account(name: str, password: str) -> Account:
+    pw = pwd.getpwnam(name)
+    return Account(name, password, pw.pw_uid, pw.pw_gid, Path(pw.pw_dir))
 
 
 class Hub:
-    """``jupyterhub -f course/hub/jupyterhub_config.py`` on 127.0.0.1, run as root."""
+    """The guide's ``hub-start`` block (``jupyterhub -f course/hub/jupyterhub_config.py``
+    from the course environment) on 127.0.0.1, run as root in a session of its own."""
 
-    def __init__(self, state: Path, env: dict):
-        self.state = state
-        self.port, hub_port, proxy_api = free_port(), free_port(), free_port()
-        self.url = f"http://127.0.0.1:{self.port}"
-        self.log = state / "jupyterhub.log"
-        argv = [sys.executable, "-m", "jupyterhub", "-f", str(HUB_DIR / "jupyterhub_config.py"),
-                f"--JupyterHub.bind_url={self.url}",
-                f"--JupyterHub.hub_bind_url=http://127.0.0.1:{hub_port}",
-                f"--ConfigurableHTTPProxy.api_url=http://127.0.0.1:{proxy_api}"]
-        full_env = dict(os.environ)
-        full_env.update(env)
-        with open(self.log, "w") as log:
-            self.proc = subprocess.Popen(argv, cwd=state, env=full_env, stdout=log,
-                                         stderr=subprocess.STDOUT)
+    def __init__(self, site_env: dict, state: Path, log: Path):
+        self.site_env, self.state, self.log = site_env, state, log
+        self.url = f"http://127.0.0.1:{site_env['PORT']}"
+        self.proc: subprocess.Popen | None = None
+        self.start()
+
+    def start(self) -> None:
+        script = "set -euo pipefail\n" + "\n".join(guide_blocks("hub-setup")[:1]) + "\n" + (
+            "\n".join(guide_blocks("hub-start")))
+        env = {k: v for k, v in os.environ.items() if k not in self.site_env}
+        env.update(self.site_env)
+        with open(self.log, "a") as log:
+            self.proc = subprocess.Popen(["bash", "-c", script], env=env, stdout=log,
+                                         stderr=subprocess.STDOUT, start_new_session=True)
         self._wait_up()
 
-    def _wait_up(self, timeout: float = 90) -> None:
+    def _wait_up(self, timeout: float = 120) -> None:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
@@ -179,18 +220,41 @@ class Hub:
         except (OSError, ValueError):
             return None
 
+    def hub_pids(self) -> list[int]:
+        """The bash of the hub-start block and the jupyterhub it runs (its session)."""
+        if self.proc is None:
+            return []
+        return [p for p in processes_of(0) if _sid(p) == self.proc.pid]
+
     def stop(self) -> None:
+        """SIGTERM to the hub (it stops the proxy; the servers it leaves running, as
+        configured); SIGKILL after 60 s."""
+        if self.proc is None:
+            return
         proxy = self.proxy_pid()
         if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)  # the hub stops the servers and the proxy
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self.proc.pid, signal.SIGTERM)
             try:
                 self.proc.wait(timeout=60)
             except subprocess.TimeoutExpired:
-                self.proc.kill()
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(self.proc.pid, signal.SIGKILL)
                 self.proc.wait()
+        deadline = time.monotonic() + 30
+        while self.hub_pids() and time.monotonic() < deadline:
+            time.sleep(0.2)
         if proxy is not None:
             with contextlib.suppress(ProcessLookupError):
                 os.kill(proxy, signal.SIGTERM)
+        self.proc = None
+
+
+def _sid(pid: int) -> int | None:
+    try:
+        return os.getsid(pid)
+    except OSError:
+        return None
 
 
 class User:
@@ -241,6 +305,11 @@ class User:
     def stop_server(self) -> None:
         self.hub_api("DELETE", f"/users/{self.name}/server")
 
+    def server_exists(self) -> bool:
+        r = self.hub_api("GET", f"/users/{self.name}")
+        r.raise_for_status()
+        return bool(r.json().get("servers", {}).get(""))
+
     # -- the user's own server, behind the proxy --
     def server(self, method: str, path: str, owner: str | None = None,
                **kw) -> requests.Response:
@@ -278,13 +347,32 @@ class User:
     def run_code(self, code: str, timeout: float = 120) -> tuple[str, str | None]:
         """Run ``code`` in a new kernel of this user's own server (REST + websocket
         through the proxy); returns (stdout, the error's name or None)."""
+        kernel = self.start_kernel()
+        try:
+            out, error, state = self.execute(kernel, code, timeout)
+            assert state == "ok", f"{self.name}'s kernel {state} running {code[:80]!r}"
+            return out, error
+        finally:
+            self.server("DELETE", f"/api/kernels/{kernel}")
+
+    def start_kernel(self) -> str:
+        r = self.server("POST", "/api/kernels", json={"name": "python3"})
+        assert r.status_code == 201, (r.status_code, r.text[:300])
+        return r.json()["id"]
+
+    def kernel(self, kernel: str) -> dict:
+        r = self.server("GET", f"/api/kernels/{kernel}")
+        r.raise_for_status()
+        return r.json()
+
+    def execute(self, kernel: str, code: str, timeout: float = 120
+                ) -> tuple[str, str | None, str]:
+        """Run ``code`` in a running kernel of this user's server; returns (stdout, the
+        error's name or None, "ok" or "died" if the kernel died meanwhile)."""
         import uuid
 
         import websocket
 
-        r = self.server("POST", "/api/kernels", json={"name": "python3"})
-        assert r.status_code == 201, (r.status_code, r.text[:300])
-        kernel = r.json()["id"]
         ws_url = self.hub.url.replace("http://", "ws://") + (
             f"/user/{self.name}/api/kernels/{kernel}/channels")
         ws = websocket.create_connection(ws_url, header=[f"Authorization: token {self.token}"],
@@ -306,9 +394,12 @@ class User:
                 if time.monotonic() > deadline:
                     raise AssertionError(f"no reply from {self.name}'s kernel in {timeout} s")
                 msg = json.loads(ws.recv())
+                kind = msg["header"]["msg_type"]
+                if kind == "status" and msg["content"]["execution_state"] in ("restarting",
+                                                                               "dead"):
+                    return "".join(out), error, "died"  # the server says so, no parent
                 if msg.get("parent_header", {}).get("msg_id") != msg_id:
                     continue
-                kind = msg["header"]["msg_type"]
                 if kind == "stream":
                     out.append(msg["content"]["text"])
                 elif kind == "error":
@@ -317,7 +408,194 @@ class User:
                     replied = True
                 elif kind == "status" and msg["content"]["execution_state"] == "idle":
                     idle = True
-            return "".join(out), error
+            return "".join(out), error, "ok"
         finally:
             ws.close()
-            self.server("DELETE", f"/api/kernels/{kernel}")
+
+    def terminal(self, command: str, timeout: float = 60) -> str:
+        """Open a JupyterLab terminal (REST + websocket), type ``command``, return what
+        the terminal showed until the marker after it; the terminal is closed after."""
+        import websocket
+
+        r = self.server("POST", "/api/terminals")
+        assert r.status_code == 200, (r.status_code, r.text[:300])
+        name = r.json()["name"]
+        ws_url = self.hub.url.replace("http://", "ws://") + (
+            f"/user/{self.name}/terminals/websocket/{name}")
+        ws = websocket.create_connection(ws_url, header=[f"Authorization: token {self.token}"],
+                                         timeout=timeout)
+        try:
+            marker = "SOMABOT-" + uuid_hex()
+            ws.send(json.dumps(["stdin", f"{command}; echo {marker[:8]}''{marker[8:]}\r"]))
+            seen, deadline = "", time.monotonic() + timeout
+            while marker not in seen:
+                if time.monotonic() > deadline:
+                    raise AssertionError(f"terminal of {self.name} showed:\n{seen[-2000:]}")
+                msg = json.loads(ws.recv())
+                if msg[0] == "stdout":
+                    seen += msg[1]
+            return seen
+        finally:
+            ws.close()
+            self.server("DELETE", f"/api/terminals/{name}")
+
+
+def uuid_hex() -> str:
+    import uuid
+
+    return uuid.uuid4().hex
+
+
+@dataclass
+class Site:
+    """One class set up by the guide: its site values, accounts, users, hub."""
+
+    tag: str
+    root: Path
+    values: dict
+    accounts: dict[str, Account]
+    names: dict[str, str]
+    hub: Hub | None = None
+    users: dict[str, User] | None = None
+
+    @property
+    def venv(self) -> Path:
+        return Path(self.values["COURSE_ENV"])
+
+    @property
+    def etc(self) -> Path:
+        return Path(self.values["ETC"])
+
+    @property
+    def exchange(self) -> Path:
+        return Path(self.values["EXCHANGE"])
+
+    @property
+    def site(self) -> Path:
+        return Path(self.values["SITE"])
+
+    @property
+    def state(self) -> Path:
+        return self.site / "hub"
+
+    @property
+    def course(self) -> Path:
+        return self.site / "class" / "course"
+
+    def home_course(self, role: str) -> Path:
+        """The course as an instructor or grader reaches it: ~/somabot/course."""
+        return self.accounts[role].home / "somabot" / "course"
+
+    def env_of(self, role: str) -> dict:
+        kind = "instructor" if role in ("teacher", "grader") else "student"
+        return user_env(self.accounts[role], self.venv,
+                        f"{self.etc / kind}:{self.etc / 'common'}",
+                        {"SOMABOT_EXCHANGE": str(self.exchange)})
+
+    def run(self, role: str, argv: list[str], cwd: Path | None = None, **kw):
+        """``argv`` as that account, staff with umask 007 in their course, as the guide's
+        ``runuser -u NAME`` (or their JupyterLab terminal) does."""
+        staff = role in ("teacher", "grader")
+        cwd = cwd or (self.home_course(role) if staff else self.accounts[role].home)
+        return run_as(self.accounts[role], argv, cwd, self.env_of(role),
+                      umask=0o007 if staff else 0o022, **kw)
+
+    def nbgrader(self, role: str, *args: str, timeout: float = 900):
+        return self.run(role, [str(self.venv / "bin" / "nbgrader"), *args], timeout=timeout)
+
+
+def set_up_class(prefix: str, students: list[str], course_env: Path, *, memory: str = "2G",
+                 tasks: int = 512) -> Site:
+    """The guide's steps 1-5 for an instructor ``<prefix><tag>-teach``, a grader
+    ``...-ta`` and ``...-<student>`` for each student, in a fresh temporary site. On
+    failure everything made so far is removed (then the error is raised)."""
+    tag = secrets.token_hex(2)
+    root = Path(tempfile.mkdtemp(prefix="somabot-hub-"))
+    root.chmod(0o755)  # the accounts reach the course environment and config here
+    names = {"teacher": f"{prefix}{tag}-teach", "grader": f"{prefix}{tag}-ta",
+             **{s: f"{prefix}{tag}-{s}" for s in students}}
+    values = {
+        "SRC": str(source_copy(root / "src")), "SITE": str(root / "site"),
+        "COURSE_ENV": str(course_env), "PYTHON": course_python(), "ETC": str(root / "etc"),
+        "EXCHANGE": str(root / "exchange"), "INSTRUCTOR": names["teacher"],
+        "GRADERS": names["grader"], "GRADERS_GROUP": f"{prefix}{tag}-graders",
+        "MEMORY": memory, "TASKS": str(tasks), "PORT": str(free_port()),
+        "HUB_API_PORT": str(free_port()), "PROXY_API_PORT": str(free_port()),
+    }
+    site = Site(tag, root, values, {}, names)
+    try:
+        site.site.mkdir()
+        passwords = {role: secrets.token_urlsafe(12) for role in names}
+        with open(site.site / "roster.csv", "w") as fh:
+            fh.write("id,first_name,last_name,email\n")
+            for s in students:
+                fh.write(f"{names[s]},{s.capitalize()},Tester,{s}@example.edu\n")
+        (site.site / "passwords.txt").write_text(
+            "".join(f"{names[r]}:{p}\n" for r, p in passwords.items()))
+        try:
+            run_guide_setup(values, root / "setup.log")
+        finally:
+            for role, name in names.items():
+                with contextlib.suppress(KeyError):
+                    site.accounts[role] = account(name, passwords[role])
+        return site
+    except BaseException:
+        tear_down(site)
+        raise
+
+
+def start_hub(site: Site) -> None:
+    site.hub = Hub(site.values, site.state, site.root / "jupyterhub.log")
+    site.users = {}
+    for role, acct in site.accounts.items():
+        site.users[role] = User(site.hub, acct)
+        site.users[role].login()
+
+
+def spawn_all(site: Site, timeout: float = 300) -> None:
+    for u in site.users.values():
+        u.start_server()
+    wait_ready(site, set(site.users), timeout)
+
+
+def wait_ready(site: Site, roles: set[str], timeout: float = 300) -> None:
+    deadline = time.monotonic() + timeout
+    waiting = set(roles)
+    while waiting and time.monotonic() < deadline:
+        waiting = {r for r in waiting if not site.users[r].server_ready()}
+        time.sleep(1)
+    assert not waiting, f"servers not ready: {waiting}\n" + site.hub.log.read_text()[-3000:]
+
+
+def tear_down(site: Site) -> None:
+    """Servers, hub, accounts, group, files: everything the site made."""
+    try:
+        users = [u for u in (site.users or {}).values() if u.token]
+        for u in users:
+            with contextlib.suppress(Exception):
+                u.stop_server()
+        # The hub leaves running servers running when it stops: wait for them to go.
+        deadline = time.monotonic() + 90
+        while users and time.monotonic() < deadline:
+            with contextlib.suppress(Exception):
+                users = [u for u in users if u.server_exists()]
+            time.sleep(0.5)
+        if site.hub is not None:
+            site.hub.stop()
+    finally:
+        for acct in site.accounts.values():
+            remove_account(acct)
+            for d in server_cgroups(acct.name):  # only if a test failed half-way
+                with contextlib.suppress(OSError):
+                    d.rmdir()
+        remove_group(site.values["GRADERS_GROUP"])
+        shutil.rmtree(site.root, ignore_errors=True)
+
+
+def server_cgroups(name: str | None = None) -> list[Path]:
+    """The cgroup folders of the hub's servers (of one user, or of all) on this machine."""
+    sys.path.insert(0, str(HUB_DIR))
+    from somabot_hub import cgroups
+
+    pattern = cgroups.PREFIX + (name or "*")
+    return [p for p in Path("/sys/fs/cgroup").rglob(pattern) if p.is_dir()]

@@ -17,29 +17,22 @@ unprivileged accounts can run (.ci/run installs both).
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import datetime
 import json
 import os
 import re
-import secrets
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
 import pytest
 from hubkit import (
-    HUB_DIR,
     REPO,
-    Hub,
-    User,
-    build_course_venv,
-    course_python,
-    create_account,
-    remove_account,
     run_as,
+    set_up_class,
+    spawn_all,
+    start_hub,
+    tear_down,
     user_env,
 )
 
@@ -103,84 +96,27 @@ class Timer(dict):
 
 
 @pytest.fixture(scope="module")
-def classroom():
-    tag = secrets.token_hex(2)
-    root = Path(tempfile.mkdtemp(prefix="somabot-hub-"))
-    root.chmod(0o755)  # the accounts reach the course environment and config here
-    accounts, hub, users = {}, None, {}
+def classroom(course_env):
     timer = Timer()
     t0 = time.monotonic()
+    site = None
     try:
-        names = {"teacher": f"sb{tag}-teach", **{s: f"sb{tag}-{s}" for s in PLAN}}
-        for role, name in names.items():
-            accounts[role] = create_account(name, secrets.token_urlsafe(12))
-        teacher = accounts["teacher"]
-
-        with timer.step("course environment (venv for all accounts)"):
-            venv = os.environ.get("SOMABOT_HUB_TEST_VENV")
-            venv = Path(venv) if venv else build_course_venv(root, course_python(teacher))
-
-        # The exchange, as nbgrader documents it: exists, readable and writable by all.
-        exchange = root / "exchange"
-        exchange.mkdir()
-        exchange.chmod(0o777)
-        etc = root / "jupyter"
-        shutil.copytree(HUB_DIR / "jupyter", etc)
-        roster = root / "roster.csv"
-        with open(roster, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(["id", "first_name", "last_name", "email"])
-            for s in PLAN:
-                w.writerow([names[s], s.capitalize(), "Tester", f"{s}@example.edu"])
-
-        # The course checkout in the instructor's home (formgrader needs it under the
-        # server's root directory), from this repository: course/, solutions/, exercises/.
-        checkout = teacher.home / "somabot"
-        for part in ("course", "solutions", "exercises"):
-            shutil.copytree(REPO / part, checkout / part, ignore=shutil.ignore_patterns(
-                "gradebook.db", "submitted", "autograded", "feedback", "release", "hub",
-                "__pycache__", ".ipynb_checkpoints", "*.csv"))
-        shutil.chown(checkout, teacher.uid, teacher.gid)
-        for dirpath, dirnames, filenames in os.walk(checkout):
-            for n in dirnames + filenames:
-                os.chown(os.path.join(dirpath, n), teacher.uid, teacher.gid)
-        course = checkout / "course"
-
-        hub_env = {
-            "SOMABOT_ROSTER": str(roster), "SOMABOT_INSTRUCTORS": teacher.name,
-            "SOMABOT_VENV": str(venv), "SOMABOT_JUPYTER_ETC": str(etc),
-            "SOMABOT_COURSE_ROOT": "~/somabot/course", "SOMABOT_EXCHANGE": str(exchange),
-        }
-        state = root / "hub"
-        state.mkdir(mode=0o700)
-        with timer.step("hub up (jupyterhub + configurable-http-proxy)"):
-            hub = Hub(state, hub_env)
-
-        with timer.step("PAM login and own token, x5"):
-            for role, acct in accounts.items():
-                users[role] = User(hub, acct)
-                users[role].login()
-        with timer.step("5 servers spawned and ready"):
-            for u in users.values():
-                u.start_server()
-            deadline = time.monotonic() + 240
-            waiting = set(users)
-            while waiting and time.monotonic() < deadline:
-                waiting = {r for r in waiting if not users[r].server_ready()}
-                time.sleep(1)
-            assert not waiting, f"servers not ready: {waiting}\n" + hub.log.read_text()[-3000:]
-
-        teacher_env = user_env(teacher, venv, f"{etc / 'instructor'}:{etc / 'common'}",
-                               {"SOMABOT_EXCHANGE": str(exchange)})
+        with timer.step("the guide's setup (course environment, accounts, exchange, course)"):
+            site = set_up_class("sb", list(PLAN), course_env)
+        names, accounts = site.names, site.accounts
+        with timer.step("hub up (the guide's hub-start) + PAM login and own token, x6"):
+            start_hub(site)
+        users = site.users
+        with timer.step("6 servers spawned and ready"):
+            spawn_all(site)
 
         def instructor(*args, timeout=900):
-            return run_as(teacher, [str(venv / "bin" / "nbgrader"), *args], course,
-                          teacher_env, timeout=timeout)
+            return site.nbgrader("teacher", *args, timeout=timeout)
 
         with timer.step("instructor: generate + release + roster import"):
             instructor("generate_assignment", UNIT, "--force")
             instructor("release_assignment", UNIT)
-            instructor("db", "student", "import", str(roster))
+            instructor("db", "student", "import", str(site.site / "roster.csv"))
 
         with timer.step("students: fetch (Assignments tab endpoint), x4"):
             for s in PLAN:
@@ -214,43 +150,36 @@ def classroom():
             users["dave"].write_notebook(NB, _answer(fetched["dave"], sol))
             users["dave"].nbgrader("submit", UNIT)
 
-        with timer.step("instructor: collect --update"):
-            collected = instructor("collect", "--update", UNIT)
-        with timer.step("instructor: autograde (4 submissions)"):
-            instructor("autograde", UNIT, timeout=1200)
+        with timer.step("grader: collect --update (her own account)"):
+            collected = site.nbgrader("grader", "collect", "--update", UNIT)
+        with timer.step("grader: autograde (4 submissions)"):
+            site.nbgrader("grader", "autograde", UNIT, timeout=1200)
         with timer.step("instructor: generate_feedback + release_feedback"):
             instructor("generate_feedback", UNIT)
             instructor("release_feedback", UNIT)
         with timer.step("students: fetch_feedback, x4"):
             after = {s: users[s].nbgrader("fetch_feedback", UNIT) for s in PLAN}
-        with timer.step("instructor: export grades.csv"):
+        with timer.step("instructor: nbgrader export; grader: somabot course export"):
             instructor("export", "--to", "grades.csv")
+            site.run("grader", [str(site.venv / "bin" / "somabot"), "course", "export", UNIT,
+                                "--format", "csv", "--out", "somabot-grades.csv"])
 
         yield {
-            "tag": tag, "names": names, "accounts": accounts, "users": users, "hub": hub,
-            "course": course, "exchange": exchange, "venv": venv, "etc": etc,
+            "site": site, "names": names, "accounts": accounts, "users": users,
+            "hub": site.hub, "course": site.course, "exchange": site.exchange,
+            "venv": site.venv, "etc": site.etc,
             "collect_log": collected.stdout + collected.stderr,
             "early_collect_log": early.stdout + early.stderr, "after_feedback": after,
             "fetched": fetched, "due": due, "instructor": instructor,
-            "teacher_env": teacher_env, "timer": timer,
+            "teacher_env": site.env_of("teacher"), "timer": timer,
         }
     finally:
-        try:
-            for u in users.values():
-                if u.token:
-                    # Stopping the hub stops the servers too; this is the polite way first.
-                    with contextlib.suppress(Exception):
-                        u.stop_server()
-            if hub is not None:
-                hub.stop()
-        finally:
-            for acct in accounts.values():
-                remove_account(acct)
-            shutil.rmtree(root, ignore_errors=True)
-            timer["total"] = time.monotonic() - t0
-            print("\nhub test, seconds per step:")
-            for name, secs in timer.items():
-                print(f"  {secs:7.1f}  {name}")
+        if site is not None:
+            tear_down(site)
+        timer["total"] = time.monotonic() - t0
+        print("\nhub test, seconds per step:")
+        for name, secs in timer.items():
+            print(f"  {secs:7.1f}  {name}")
 
 
 def _gradebook(course: Path):
@@ -332,11 +261,15 @@ def test_released_exercise_is_the_committed_one(classroom):
     assert text(json.loads(released.read_text())) == text(classroom["fetched"]["carol"])
 
 
-def test_exchange_permissions_are_nbgrader_s(classroom):
-    course = classroom["exchange"] / "somabot"
-    assert (classroom["exchange"].stat().st_mode & 0o777) == 0o777
+def test_exchange_is_the_layout_somabot_course_exchange_makes(classroom):
+    exchange, teacher = classroom["exchange"], classroom["accounts"]["teacher"]
+    course = exchange / "somabot"
+    top = exchange.stat()
+    assert top.st_uid == 0 and top.st_mode & 0o7777 == 0o755, oct(top.st_mode)
+    assert course.stat().st_uid == teacher.uid and course.stat().st_mode & 0o022 == 0
     assert (course / "outbound").stat().st_mode & 0o7777 == 0o755
-    assert (course / "inbound").stat().st_mode & 0o7777 == 0o2733
+    inbound = (course / "inbound").stat().st_mode
+    assert inbound & 0o003 == 0o003 and inbound & 0o004 == 0, oct(inbound)  # drop, no list
     assert (course / "feedback").stat().st_mode & 0o777 == 0o711
 
 
