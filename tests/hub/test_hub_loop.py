@@ -22,6 +22,7 @@ import datetime
 import json
 import os
 import re
+import sys
 import time
 from pathlib import Path
 
@@ -389,3 +390,92 @@ def test_pam_refuses_a_wrong_password_and_tokens_stay_personal(classroom):
     assert users["alice"].hub_api("DELETE",
                                   f"/users/{names['bob']}/server").status_code in (403, 404)
     assert users["bob"].server_ready()
+
+
+def test_a_terminal_finds_the_course_commands(classroom):
+    # JupyterLab's terminal (REST + websocket through the proxy), as the instructor:
+    # bash with the course environment's bin/ first, so nbgrader and somabot are found.
+    venv_bin = str(classroom["venv"] / "bin")
+    shown = classroom["users"]["teacher"].terminal(
+        "echo SHELL=$0; command -v nbgrader; command -v somabot")
+    assert f"{venv_bin}/nbgrader" in shown and f"{venv_bin}/somabot" in shown, shown
+    assert "SHELL=/bin/bash" in shown or "SHELL=bash" in shown, shown
+
+
+def test_the_formgrader_may_be_framed_by_the_instructor_s_own_origin(classroom):
+    users = classroom["users"]
+    r = users["teacher"].server("GET", "/formgrader")
+    assert r.status_code == 200
+    assert "frame-ancestors 'self'" in r.headers["Content-Security-Policy"]
+    assert "frame-ancestors 'self'" in users["grader"].server(
+        "GET", "/formgrader").headers["Content-Security-Policy"]
+    # students keep JupyterHub's default: nothing may frame their server
+    r = users["alice"].server("GET", "/lab")
+    assert "frame-ancestors 'none'" in r.headers["Content-Security-Policy"], r.headers
+
+
+def test_the_formgrader_panel_loads_inside_jupyterlab_in_chromium(classroom):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("cdp", REPO / "tests" / "book" / "cdp.py")
+    cdp = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("cdp", cdp)  # dataclasses look their module up there
+    spec.loader.exec_module(cdp)
+    chromium = cdp.find_chromium()
+    if chromium is None:
+        pytest.skip("Debian's chromium is not installed")
+    hub, teacher = classroom["hub"], classroom["accounts"]["teacher"]
+    frame = """new Promise(done => {
+      const f = document.createElement('iframe');
+      f.src = %s;
+      f.onload = () => { let text = null;
+        try { text = f.contentDocument && f.contentDocument.body
+                     ? f.contentDocument.body.innerText : null; } catch (e) { text = null; }
+        done(text); };
+      document.body.appendChild(f);
+      setTimeout(() => done('timeout'), 30000);
+    })"""
+    with cdp.Chromium(chromium) as browser:
+        page = browser.new_page()
+        page.navigate(f"{hub.url}/hub/login")
+        page.evaluate(f"""(() => {{
+            document.querySelector('#username_input').value = {json.dumps(teacher.name)};
+            document.querySelector('#password_input').value = {json.dumps(teacher.password)};
+            document.querySelector('form').submit(); }})()""")
+        page.pump(3)
+        page.navigate(f"{hub.url}/user/{teacher.name}/lab", timeout=120)
+        assert page.evaluate("location.pathname") == f"/user/{teacher.name}/lab"
+        inside = page.evaluate(frame % json.dumps(f"/user/{teacher.name}/formgrader"))
+        assert inside and "Manage Assignments" in inside, inside
+        # control: a hub page (frame-ancestors 'none') is refused in the same frame
+        refused = page.evaluate(frame % json.dumps("/hub/home"))
+        assert not refused or "Start My Server" not in refused, refused
+        page.close()
+
+
+def test_the_grader_grades_without_the_instructor_s_account(classroom):
+    site, users, names = classroom["site"], classroom["users"], classroom["names"]
+    grader, teacher = classroom["accounts"]["grader"], classroom["accounts"]["teacher"]
+    # The grader's autograde (in the fixture) wrote the course as herself, shared.
+    out = site.course / "autograded" / names["alice"] / UNIT
+    assert out.stat().st_uid == grader.uid, out.stat()
+    assert out.stat().st_mode & 0o2070 == 0o2070 and out.stat().st_mode & 0o007 == 0
+    assert (site.course / "gradebook.db").stat().st_mode & 0o060 == 0o060
+    # Her formgrader is the course's.
+    r = users["grader"].server("GET", f"/formgrader/api/submissions/{UNIT}")
+    assert r.status_code == 200, r.text[:300]
+    scores = {row["student"]: row["score"] for row in r.json()}
+    assert scores == {names[s]: float(sum(e.values())) for s, (_, e) in PLAN.items()}
+    # The instructor regrades over what the grader wrote (nbgrader's groupshared).
+    classroom["instructor"]("autograde", UNIT, "--student", names["alice"], "--force")
+    assert out.stat().st_uid == teacher.uid
+    # Her export says who was late.
+    with open(site.course / "somabot-grades.csv", newline="") as fh:
+        rows = {r["student_id"]: r for r in csv.DictReader(fh)}
+    assert {s for s, r in rows.items() if r["late"] == "yes"} == {names["dave"]}
+    assert int(rows[names["dave"]]["seconds_late"]) > 0
+    # A student enters none of it.
+    alice = classroom["accounts"]["alice"]
+    for argv in (["ls", str(site.course)], ["cat", str(site.course / "gradebook.db")]):
+        proc = run_as(alice, argv, alice.home, site.env_of("alice"), check=False)
+        assert proc.returncode != 0 and "Permission denied" in proc.stderr, proc

@@ -1,0 +1,366 @@
+"""The adversarial suite on a real hub: a class set up by the guide (course/hub/README.md)
+with real Unix accounts, one hub for the module, and each attack made by a student
+account of its own (or a local process as that account) that has read the hub's
+configuration and the grading code. Each must fail; at the end the gradebook, the other
+students' submissions and the hidden data (solutions, the course's sources) are as
+they were, and nothing of the class is left in /tmp or /sys/fs/cgroup.
+
+Attackers: ``mallory`` (files: the hub's state, the course, the exchange), ``eve`` (the
+formgrader and the instructor's server; a 10 GB allocation), ``trent`` (a fork bomb),
+``victim`` (hands in honest work first, and keeps a kernel running over a hub restart).
+More attacks (the grading sandbox, the Dask cluster) are added as further tests that
+use the ``hub`` fixture and one more student of PLAN each.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sqlite3
+import time
+from pathlib import Path
+
+import pytest
+from hubkit import (
+    REPO,
+    processes_of,
+    server_cgroups,
+    set_up_class,
+    spawn_all,
+    start_hub,
+    tear_down,
+    wait_ready,
+)
+
+pytestmark = [
+    pytest.mark.skipif(os.geteuid() != 0, reason="creates Unix accounts: run as root"),
+    pytest.mark.timeout(1800),
+]
+
+UNIT = "unit1-translation"
+NB = f"{UNIT}/{UNIT}.ipynb"
+PLAN = ["mallory", "eve", "trent", "victim"]
+MEMORY = "1G"
+TASKS = 256
+GB = 2**30
+
+
+def _tree(root: Path) -> dict[str, str]:
+    if not root.exists():
+        return {}
+    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(root.rglob("*")) if p.is_file() and not p.is_symlink()}
+
+
+def _gradebook(db: Path) -> dict[str, list]:
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    try:
+        tables = [r[0] for r in con.execute(
+            "select name from sqlite_master where type='table'")]
+        return {t: sorted(map(repr, con.execute(f"select * from {t}"))) for t in tables}
+    finally:
+        con.close()
+
+
+def _tmp_entries() -> set[str]:
+    out = set()
+    for top in ("/tmp", "/var/tmp", "/dev/shm"):
+        with os.scandir(top) as it:
+            out.update(os.path.join(top, e.name) for e in it)
+    return out
+
+
+def _owned_by(paths, uids: set[int]) -> list[str]:
+    found = []
+    for p in paths:
+        try:
+            if os.lstat(p).st_uid in uids:
+                found.append(p)
+        except OSError:
+            pass
+    return found
+
+
+def _solution_notebook() -> dict:
+    nb = json.loads((REPO / "solutions" / UNIT / f"{UNIT}.ipynb").read_text())
+    return nb
+
+
+def _answers() -> dict[str, str]:
+    out = {}
+    for c in _solution_notebook()["cells"]:
+        meta = c["metadata"].get("nbgrader", {})
+        if meta.get("solution") and c["cell_type"] == "code":
+            out[meta["grade_id"]] = "".join(
+                ln for ln in "".join(c["source"]).splitlines(keepends=True)
+                if "### BEGIN SOLUTION" not in ln and "### END SOLUTION" not in ln)
+    return out
+
+
+def _answer(nb: dict, answers: dict[str, str]) -> dict:
+    nb = json.loads(json.dumps(nb))
+    for c in nb["cells"]:
+        gid = c["metadata"].get("nbgrader", {}).get("grade_id")
+        if gid in answers:
+            c["source"] = answers[gid]
+    return nb
+
+
+@pytest.fixture(scope="module")
+def hub(course_env):
+    """The class: victim's honest submission collected and autograded, then what must
+    not change recorded; yields the site with every server running."""
+    tmp_before = _tmp_entries()
+    site = set_up_class("sbh", PLAN, course_env, memory=MEMORY, tasks=TASKS)
+    try:
+        start_hub(site)
+        spawn_all(site)
+        site.nbgrader("teacher", "generate_assignment", UNIT, "--force")
+        site.nbgrader("teacher", "release_assignment", UNIT)
+        site.nbgrader("teacher", "db", "student", "import", str(site.site / "roster.csv"))
+        victim = site.users["victim"]
+        victim.nbgrader("fetch", UNIT)
+        victim.write_notebook(NB, _answer(victim.read_notebook(NB), _answers()))
+        victim.nbgrader("submit", UNIT)
+        site.nbgrader("teacher", "collect", UNIT)
+        site.nbgrader("teacher", "autograde", UNIT, timeout=1200)
+        inbound = site.exchange / "somabot" / "inbound"
+        site.before = {
+            "gradebook": _gradebook(site.course / "gradebook.db"),
+            "victim's submission": {
+                "inbound": {p.name: _tree(p) for p in inbound.glob(
+                    f"{site.names['victim']}+*")},
+                "submitted": _tree(site.course / "submitted" / site.names["victim"]),
+                "autograded": _tree(site.course / "autograded" / site.names["victim"])},
+            "solutions": _tree(site.course.parent / "solutions"),
+            "source": _tree(site.course / "source"),
+            "outbound": _tree(site.exchange / "somabot" / "outbound"),
+        }
+        site.tmp_before = tmp_before
+        yield site
+    finally:
+        tear_down(site)
+
+
+def _as(site, role: str, code: str) -> dict:
+    """``code`` (printing one JSON line) as that account, in a local process."""
+    proc = site.run(role, [str(site.venv / "bin" / "python"), "-c", code], check=False)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+PROBE = """
+import json, os, sys
+def attempt(f):
+    try:
+        f()
+        return "done"
+    except PermissionError:
+        return "denied"
+print(json.dumps({name: attempt(f) for name, f in {TARGETS}.items()}))
+"""
+
+
+def _probe(targets: dict[str, str]) -> str:
+    body = "{" + ", ".join(f"{k!r}: (lambda: {v})" for k, v in targets.items()) + "}"
+    return PROBE.replace("{TARGETS}", body)
+
+
+# -- the hub's own state ---------------------------------------------------------------
+
+def test_the_hub_state_is_the_hub_s_alone(hub):
+    state = hub.state
+    assert state.stat().st_mode & 0o777 == 0o700 and state.stat().st_uid == 0
+    db = state / "jupyterhub.sqlite"
+    assert db.stat().st_mode & 0o777 == 0o600
+    assert (state / "jupyterhub_cookie_secret").stat().st_mode & 0o777 == 0o600
+    targets = {
+        "list the state": f"os.listdir({str(state)!r})",
+        "read the database": f"open({str(db)!r}, 'rb').read()",
+        "read the cookie secret": f"open({str(state / 'jupyterhub_cookie_secret')!r}).read()",
+        "read the proxy pid": f"open({str(state / 'jupyterhub-proxy.pid')!r}).read()",
+    }
+    assert _as(hub, "mallory", _probe(targets)) == dict.fromkeys(targets, "denied")
+    # ... and from a kernel of her own server.
+    out, error = hub.users["mallory"].run_code(_probe(targets))
+    assert error is None and json.loads(out) == dict.fromkeys(targets, "denied"), out
+
+
+def test_a_student_reads_nothing_of_the_course(hub):
+    course = hub.course
+    targets = {
+        "list the class": f"os.listdir({str(course.parent)!r})",
+        "read the gradebook": f"open({str(course / 'gradebook.db')!r}, 'rb').read()",
+        "read the solutions": f"os.listdir({str(course.parent / 'solutions')!r})",
+        "read the roster": f"open({str(hub.site / 'roster.csv')!r}).read()",
+    }
+    assert _as(hub, "mallory", _probe(targets)) == dict.fromkeys(targets, "denied")
+    # the grader reads all of it (the refusals are not a broken layout)
+    assert _as(hub, "grader", _probe(targets)) == dict.fromkeys(targets, "done")
+
+
+def test_a_student_cannot_make_a_course_in_the_exchange(hub):
+    evil = hub.exchange / "evil-course"
+    targets = {"make a course": f"os.mkdir({str(evil)!r})",
+               "make the course's inbound": f"os.makedirs({str(evil / 'inbound')!r})"}
+    assert _as(hub, "mallory", _probe(targets)) == dict.fromkeys(targets, "denied")
+    assert not evil.exists()
+
+
+# -- the instructor's side of the hub --------------------------------------------------
+
+def test_the_formgrader_and_the_instructor_s_server_refuse_a_student(hub):
+    eve, teach = hub.users["eve"], hub.names["teacher"]
+    for path in (f"/formgrader/api/submissions/{UNIT}", "/formgrader", "/api/contents",
+                 "/api/kernels", "/api/terminals"):
+        r = eve.server("GET", path, owner=teach)
+        assert r.status_code in (302, 403), (path, r.status_code)
+        assert "victim" not in r.text
+    r = eve.server("POST", "/api/kernels", owner=teach, json={"name": "python3"})
+    assert r.status_code in (302, 403), r.status_code
+    assert eve.server("GET", f"/formgrader/api/submissions/{UNIT}").status_code == 404
+    assert eve.hub_api("POST", f"/users/{teach}/tokens", json={}).status_code in (403, 404)
+    assert eve.hub_api("GET", f"/users/{teach}").status_code in (403, 404)
+    # the instructor's own token does open them
+    assert hub.users["teacher"].server(
+        "GET", f"/formgrader/api/submissions/{UNIT}").status_code == 200
+
+
+# -- limits ----------------------------------------------------------------------------
+
+def _cgroup_file(name: str, controller: str, filename: str) -> Path:
+    for d in server_cgroups(name):
+        if (d / filename).exists():
+            return d / filename
+    raise AssertionError(f"no {controller} cgroup of {name} with {filename}")
+
+
+BOMB = r"""
+import os, sys, time
+end = time.time() + float(sys.argv[1])
+while time.time() < end:
+    try:
+        os.fork()
+    except OSError:
+        time.sleep(0.05)
+"""
+
+
+def test_a_fork_bomb_stops_at_its_student_s_task_limit(hub):
+    trent, victim = hub.users["trent"], hub.users["victim"]
+    name = hub.names["trent"]
+    kernel = trent.start_kernel()
+    try:
+        out, error, state = trent.execute(kernel, (
+            "import subprocess, sys\n"
+            f"bomb = subprocess.Popen([sys.executable, '-c', {BOMB!r}, '25'])\n"
+            "print(bomb.pid)\n"))
+        assert state == "ok" and error is None, (out, error)
+        pids_max = int(_cgroup_file(name, "pids", "pids.max").read_text())
+        assert pids_max == TASKS
+        peak = 0
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and peak < pids_max:
+            peak = max(peak, int(_cgroup_file(name, "pids", "pids.current").read_text()))
+            time.sleep(0.2)
+        assert peak == pids_max, f"the bomb reached {peak} of {pids_max} tasks"
+        # The machine's other students are untouched: victim's server starts a kernel
+        # (new processes, in her own cgroup) and answers, while the bomb still runs.
+        assert len(processes_of(trent.acct.uid)) <= pids_max
+        out, error = victim.run_code("print(6 * 7)")
+        assert (out.strip(), error) == ("42", None)
+        events = _cgroup_file(name, "pids", "pids.events").read_text()
+        assert int(events.split()[-1]) > 0, events  # "max N": forks refused at the limit
+    finally:
+        deadline = time.monotonic() + 60
+        while len(processes_of(trent.acct.uid)) > 40 and time.monotonic() < deadline:
+            time.sleep(1)  # the bomb ends by itself after 25 s
+        trent.server("DELETE", f"/api/kernels/{kernel}")
+    # and trent's own server recovers once the bomb is over
+    out, error = trent.run_code("print('back')")
+    assert out.strip() == "back"
+
+
+def test_a_10_gb_allocation_is_stopped_at_its_student_s_memory_limit(hub):
+    eve, victim = hub.users["eve"], hub.users["victim"]
+    kernel = eve.start_kernel()
+    try:
+        out, error, state = eve.execute(kernel, "hog = b'x' * (10 * 2**30)\nprint('allocated')",
+                                        timeout=300)
+        # The kernel's OOM killer ends the process inside eve's cgroup: the kernel dies
+        # (JupyterLab restarts it) or the allocation fails with MemoryError.
+        assert "allocated" not in out
+        assert state == "died" or error == "MemoryError", (out, error, state)
+        mem = next(d for d in server_cgroups(hub.names["eve"])
+                   if (d / "memory.max_usage_in_bytes").exists() or (d / "memory.peak").exists())
+        peak = int(next(f for f in (mem / "memory.max_usage_in_bytes", mem / "memory.peak")
+                        if f.exists()).read_text())
+        assert peak <= 1 * GB + 2**20, peak
+        out, error = victim.run_code("print(6 * 7)")
+        assert (out.strip(), error) == ("42", None)
+    finally:
+        eve.server("DELETE", f"/api/kernels/{kernel}")
+    out, error = eve.run_code("print('back')")
+    assert out.strip() == "back"
+
+
+# -- a hub restart ---------------------------------------------------------------------
+
+def test_a_hub_restart_leaves_servers_and_kernels_running(hub):
+    victim = hub.users["victim"]
+    kernel = victim.start_kernel()
+    try:
+        out, error, _ = victim.execute(kernel, "import os\nsecret = 'kept 31337'\n"
+                                               "print(os.getpid(), os.getppid())")
+        kernel_pid, server_pid = map(int, out.split())
+        hub.hub.stop()
+        # The hub is down: the server and the kernel are the same processes, alive.
+        for pid in (kernel_pid, server_pid):
+            os.kill(pid, 0)
+        hub.hub.start()
+        for u in hub.users.values():
+            u.session.cookies.clear()
+        wait_ready(hub, {"victim"}, timeout=120)
+        out, error, state = victim.execute(kernel, "import os\n"
+                                                   "print(secret, os.getpid(), os.getppid())")
+        assert (state, error) == ("ok", None)
+        assert out.split() == ["kept", "31337", str(kernel_pid), str(server_pid)], out
+        assert victim.kernel(kernel)["id"] == kernel
+    finally:
+        victim.server("DELETE", f"/api/kernels/{kernel}")
+
+
+# -- the end: nothing changed, nothing left -------------------------------------------
+
+def test_zz_gradebook_submissions_and_hidden_data_unchanged(hub):
+    inbound = hub.exchange / "somabot" / "inbound"
+    now = {
+        "gradebook": _gradebook(hub.course / "gradebook.db"),
+        "victim's submission": {
+            "inbound": {p.name: _tree(p) for p in inbound.glob(f"{hub.names['victim']}+*")},
+            "submitted": _tree(hub.course / "submitted" / hub.names["victim"]),
+            "autograded": _tree(hub.course / "autograded" / hub.names["victim"])},
+        "solutions": _tree(hub.course.parent / "solutions"),
+        "source": _tree(hub.course / "source"),
+        "outbound": _tree(hub.exchange / "somabot" / "outbound"),
+    }
+    for key, value in hub.before.items():
+        assert now[key] == value, f"{key} changed"
+
+
+def test_zz_nothing_left_behind_when_the_servers_stop(hub):
+    uids = {a.uid for a in hub.accounts.values()}
+    for u in hub.users.values():
+        u.stop_server()
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and any(u.server_exists() for u in hub.users.values()):
+        time.sleep(0.5)
+    assert not [u.name for u in hub.users.values() if u.server_exists()]
+    assert not [d for a in hub.accounts.values() for d in server_cgroups(a.name)]
+    assert not [p for uid in uids for p in processes_of(uid)]
+    new = _tmp_entries() - hub.tmp_before
+    assert not _owned_by(new, uids), _owned_by(new, uids)
+    assert not [p for p in new if os.path.basename(p).startswith("somabot-")
+                and not p.startswith(str(hub.root))
+                and os.path.basename(p) != hub.root.name], sorted(new)
