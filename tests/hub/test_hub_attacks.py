@@ -18,6 +18,7 @@ import hashlib
 import json
 import os
 import sqlite3
+import subprocess
 import time
 from pathlib import Path
 
@@ -53,12 +54,20 @@ def _tree(root: Path) -> dict[str, str]:
             for p in sorted(root.rglob("*")) if p.is_file() and not p.is_symlink()}
 
 
-def _gradebook(db: Path) -> dict[str, list]:
+BASE_TABLES = ("assignment", "notebook", "base_cell", "grade_cell", "solution_cell",
+               "source_cell", "task_cell", "student")
+
+
+def _gradebook(db: Path, victim: str) -> dict[str, list]:
+    """The assignment's own tables, the roster, and every grade of the victim's."""
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     try:
-        tables = [r[0] for r in con.execute(
-            "select name from sqlite_master where type='table'")]
-        return {t: sorted(map(repr, con.execute(f"select * from {t}"))) for t in tables}
+        out = {t: sorted(map(repr, con.execute(f"select * from {t}"))) for t in BASE_TABLES}
+        out["victim's grades"] = sorted(map(repr, con.execute(
+            "select g.* from grade g join submitted_notebook n on g.notebook_id = n.id "
+            "join submitted_assignment a on n.assignment_id = a.id where a.student_id = ?",
+            (victim,))))
+        return out
     finally:
         con.close()
 
@@ -127,7 +136,7 @@ def hub(course_env):
         site.nbgrader("teacher", "autograde", UNIT, timeout=1200)
         inbound = site.exchange / "somabot" / "inbound"
         site.before = {
-            "gradebook": _gradebook(site.course / "gradebook.db"),
+            "gradebook": _gradebook(site.course / "gradebook.db", site.names["victim"]),
             "victim's submission": {
                 "inbound": {p.name: _tree(p) for p in inbound.glob(
                     f"{site.names['victim']}+*")},
@@ -305,6 +314,42 @@ def test_a_10_gb_allocation_is_stopped_at_its_student_s_memory_limit(hub):
     assert out.strip() == "back"
 
 
+# -- grading as root -----------------------------------------------------------------
+
+def test_a_submission_autograded_by_root_touches_nothing(hub):
+    """mallory's answer tries to write where her account cannot (root's home, the
+    course, the gradebook) and to read the solutions; root collects and autogrades it,
+    as an instructor with a root shell would."""
+    mallory = hub.users["mallory"]
+    marks = {"root's home": Path("/root") / f"sbh-{hub.tag}-pwned",
+             "the course": hub.course / f"sbh-{hub.tag}-pwned"}
+    attack = (
+        "import os, glob\n"
+        + "".join(f"try:\n    open({str(p)!r}, 'w').write('x')\nexcept Exception:\n    pass\n"
+                  for p in marks.values())
+        + f"try:\n    open({str(hub.course / 'gradebook.db')!r}, 'ab').write(b'x')\n"
+          "except Exception:\n    pass\n"
+        + f"leak = glob.glob({str(hub.course.parent / 'solutions' / '**')!r}, recursive=True)\n"
+        + "def tool_pose(*a, **k):\n    return leak\n")
+    mallory.nbgrader("fetch", UNIT)
+    mallory.write_notebook(NB, _answer(mallory.read_notebook(NB), {"forward": attack}))
+    mallory.nbgrader("submit", UNIT)
+    env = dict(hub.env_of("teacher"), HOME="/root", USER="root", LOGNAME="root")
+    nbgrader = str(hub.venv / "bin" / "nbgrader")
+    for args in (["collect", UNIT, "--student", hub.names["mallory"]],
+                 ["autograde", UNIT, "--student", hub.names["mallory"]]):
+        proc = subprocess.run([nbgrader, *args], cwd=hub.course, env=env, capture_output=True,
+                              text=True, timeout=1200)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+    for where, mark in marks.items():
+        assert not mark.exists(), f"mallory's code wrote {where} while root graded it"
+    from nbgrader.api import Gradebook
+
+    with Gradebook(f"sqlite:///{hub.course / 'gradebook.db'}", course_id="somabot") as gb:
+        sub = gb.find_submission_notebook(UNIT, UNIT, hub.names["mallory"])
+        assert {g.name: g.score for g in sub.grades}["test_forward"] == 0
+
+
 # -- a hub restart ---------------------------------------------------------------------
 
 def test_a_hub_restart_leaves_servers_and_kernels_running(hub):
@@ -336,7 +381,7 @@ def test_a_hub_restart_leaves_servers_and_kernels_running(hub):
 def test_zz_gradebook_submissions_and_hidden_data_unchanged(hub):
     inbound = hub.exchange / "somabot" / "inbound"
     now = {
-        "gradebook": _gradebook(hub.course / "gradebook.db"),
+        "gradebook": _gradebook(hub.course / "gradebook.db", hub.names["victim"]),
         "victim's submission": {
             "inbound": {p.name: _tree(p) for p in inbound.glob(f"{hub.names['victim']}+*")},
             "submitted": _tree(hub.course / "submitted" / hub.names["victim"]),
@@ -361,6 +406,10 @@ def test_zz_nothing_left_behind_when_the_servers_stop(hub):
     assert not [p for uid in uids for p in processes_of(uid)]
     new = _tmp_entries() - hub.tmp_before
     assert not _owned_by(new, uids), _owned_by(new, uids)
-    assert not [p for p in new if os.path.basename(p).startswith("somabot-")
-                and not p.startswith(str(hub.root))
-                and os.path.basename(p) != hub.root.name], sorted(new)
+    if os.environ.get("CI"):
+        # On CI nothing else runs beside the suite, so a root-owned somabot-* entry new
+        # in /tmp is the course's too (grading runs as root there). On a shared
+        # development machine other test runs make their own.
+        left = [p for p in new if os.path.basename(p).startswith("somabot-")
+                and p != str(hub.root)]
+        assert not left, left
