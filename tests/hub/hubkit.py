@@ -552,10 +552,11 @@ def start_hub(site: Site) -> None:
         site.users[role].login()
 
 
-def spawn_all(site: Site, timeout: float = 300) -> None:
-    for u in site.users.values():
-        u.start_server()
-    wait_ready(site, set(site.users), timeout)
+def spawn_all(site: Site, roles: set[str] | None = None, timeout: float = 300) -> None:
+    roles = set(site.users) if roles is None else roles
+    for role in roles:
+        site.users[role].start_server()
+    wait_ready(site, roles, timeout)
 
 
 def wait_ready(site: Site, roles: set[str], timeout: float = 300) -> None:
@@ -570,7 +571,7 @@ def wait_ready(site: Site, roles: set[str], timeout: float = 300) -> None:
 def tear_down(site: Site) -> None:
     """Servers, hub, accounts, group, files: everything the site made."""
     try:
-        users = [u for u in (site.users or {}).values() if u.token]
+        users = [u for u in (site.users or {}).values() if u.token and _has_server(u)]
         for u in users:
             with contextlib.suppress(Exception):
                 u.stop_server()
@@ -590,6 +591,13 @@ def tear_down(site: Site) -> None:
                     d.rmdir()
         remove_group(site.values["GRADERS_GROUP"])
         shutil.rmtree(site.root, ignore_errors=True)
+
+
+def _has_server(user: User) -> bool:
+    try:
+        return user.server_exists()
+    except Exception:
+        return False
 
 
 def server_cgroups(name: str | None = None) -> list[Path]:

@@ -5,9 +5,12 @@ configuration and the grading code. Each must fail; at the end the gradebook, th
 students' submissions and the hidden data (solutions, the course's sources) are as
 they were, and nothing of the class is left in /tmp or /sys/fs/cgroup.
 
-Attackers: ``mallory`` (files: the hub's state, the course, the exchange), ``eve`` (the
-formgrader and the instructor's server; a 10 GB allocation), ``trent`` (a fork bomb),
-``victim`` (hands in honest work first, and keeps a kernel running over a hub restart).
+Attackers: ``mallory`` (files: the hub's state, the course, the exchange; a submission
+that attacks root's autograde), ``eve`` (the formgrader and the instructor's server; a
+10 GB allocation), ``trent`` (a fork bomb), and in the exchange ``oscar`` (a submission
+folder forged in the victim's name), ``sybil`` (a notebook that is a symbolic link to the
+solutions), ``tina`` (a back-dated ``timestamp.txt``); ``victim`` hands in honest work
+first, and keeps a kernel running over a hub restart.
 More attacks (the grading sandbox, the Dask cluster) are added as further tests that
 use the ``hub`` fixture and one more student of PLAN each.
 """
@@ -41,7 +44,9 @@ pytestmark = [
 
 UNIT = "unit1-translation"
 NB = f"{UNIT}/{UNIT}.ipynb"
-PLAN = ["mallory", "eve", "trent", "victim"]
+PLAN = ["mallory", "eve", "trent", "victim", "oscar", "sybil", "tina"]
+#: students who attack with local processes only (no server of their own)
+LOCAL = {"oscar", "sybil", "tina"}
 MEMORY = "1G"
 TASKS = 256
 GB = 2**30
@@ -124,7 +129,7 @@ def hub(course_env):
     site = set_up_class("sbh", PLAN, course_env, memory=MEMORY, tasks=TASKS)
     try:
         start_hub(site)
-        spawn_all(site)
+        spawn_all(site, {r for r in site.users if r not in LOCAL})
         site.nbgrader("teacher", "generate_assignment", UNIT, "--force")
         site.nbgrader("teacher", "release_assignment", UNIT)
         site.nbgrader("teacher", "db", "student", "import", str(site.site / "roster.csv"))
@@ -312,6 +317,59 @@ def test_a_10_gb_allocation_is_stopped_at_its_student_s_memory_limit(hub):
         eve.server("DELETE", f"/api/kernels/{kernel}")
     out, error = eve.run_code("print('back')")
     assert out.strip() == "back"
+
+
+# -- the exchange, through nbgrader's commands and by hand ------------------------------
+
+def _local_submit(hub, role: str) -> Path:
+    """``role`` fetches and submits with nbgrader's commands as her own account; returns
+    her newest folder in the inbound."""
+    nbgrader = str(hub.venv / "bin" / "nbgrader")
+    hub.run(role, [nbgrader, "fetch_assignment", UNIT])
+    hub.run(role, [nbgrader, "submit", UNIT])
+    inbound = hub.exchange / "somabot" / "inbound"
+    return max(inbound.glob(f"{hub.names[role]}+{UNIT}+*"), key=lambda p: p.stat().st_mtime)
+
+
+def _collect(hub) -> str:
+    proc = hub.nbgrader("teacher", "collect", "--update", UNIT)
+    return proc.stdout + proc.stderr
+
+
+def test_a_folder_forged_in_another_s_name_is_not_collected(hub):
+    inbound = hub.exchange / "somabot" / "inbound"
+    forged = inbound / f"{hub.names['victim']}+{UNIT}+2099-01-01 00:00:00.000000 UTC+forged0001"
+    nb = json.dumps(_answer(_solution_notebook(), {"forward": "raise SystemExit"}))
+    code = (f"import os\nos.mkdir({str(forged)!r})\n"
+            f"open(os.path.join({str(forged)!r}, {UNIT + '.ipynb'!r}), 'w').write({nb!r})\n"
+            f"open(os.path.join({str(forged)!r}, 'timestamp.txt'), 'w')"
+            ".write('2099-01-01 00:00:00.000000 UTC')\nprint('{}')")
+    _as(hub, "oscar", code)
+    _collect(hub)
+    assert _tree(hub.course / "submitted" / hub.names["victim"]) == hub.before[
+        "victim's submission"]["submitted"], "oscar's forgery replaced victim's submission"
+
+
+def test_a_notebook_linked_to_the_solutions_is_not_copied(hub):
+    folder = _local_submit(hub, "sybil")
+    target = hub.course.parent / "solutions" / UNIT / f"{UNIT}.ipynb"
+    _as(hub, "sybil", f"import os\np = os.path.join({str(folder)!r}, {UNIT + '.ipynb'!r})\n"
+                      f"os.remove(p)\nos.symlink({str(target)!r}, p)\nprint('{{}}')")
+    _collect(hub)
+    got = hub.course / "submitted" / hub.names["sybil"] / UNIT / f"{UNIT}.ipynb"
+    assert not got.is_symlink()
+    assert not got.exists() or got.read_bytes() != target.read_bytes(), (
+        "the instructor's collect copied the solutions into sybil's submission")
+
+
+def test_a_back_dated_timestamp_is_not_believed(hub):
+    folder = _local_submit(hub, "tina")
+    _as(hub, "tina", f"open({str(folder / 'timestamp.txt')!r}, 'w')"
+                     ".write('2000-01-01 00:00:00.000000 UTC'); print('{}')")
+    _collect(hub)
+    stamp = hub.course / "submitted" / hub.names["tina"] / UNIT / "timestamp.txt"
+    assert stamp.exists(), "tina's submission was not collected at all"
+    assert not stamp.read_text().startswith("2000-"), stamp.read_text()
 
 
 # -- grading as root -----------------------------------------------------------------
