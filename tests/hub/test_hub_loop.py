@@ -364,7 +364,7 @@ def test_formgrader_for_the_instructor_only(classroom):
              "print([p.__name__ for p in app.config.Autograde.autograde_preprocessors])")
     out = run_as(teacher, [str(venv / "bin" / "python"), "-c", probe, str(classroom["course"])],
                  teacher.home, classroom["teacher_env"]).stdout.splitlines()
-    assert out[0] == str(classroom["course"]), out
+    assert os.path.realpath(out[0]) == os.path.realpath(classroom["course"]), out
     assert out[1] == out[2] and out[1] != "[]", out  # the pipeline `nbgrader autograde` runs
     # The Assignments tab is there for students; the formgrader's UI is not.
     hidden = {"@jupyter/nbgrader:formgrader", "@jupyter/nbgrader:create-assignment"}
@@ -404,11 +404,11 @@ def test_a_terminal_finds_the_course_commands(classroom):
 
 def test_the_formgrader_may_be_framed_by_the_instructor_s_own_origin(classroom):
     users = classroom["users"]
-    r = users["teacher"].server("GET", "/formgrader")
+    r = users["teacher"].server("GET", "/formgrader/manage_assignments")
     assert r.status_code == 200
     assert "frame-ancestors 'self'" in r.headers["Content-Security-Policy"]
     assert "frame-ancestors 'self'" in users["grader"].server(
-        "GET", "/formgrader").headers["Content-Security-Policy"]
+        "GET", "/formgrader/manage_assignments").headers["Content-Security-Policy"]
     # students keep JupyterHub's default: nothing may frame their server
     r = users["alice"].server("GET", "/lab")
     assert "frame-ancestors 'none'" in r.headers["Content-Security-Policy"], r.headers
