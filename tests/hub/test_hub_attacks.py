@@ -59,15 +59,17 @@ def _tree(root: Path) -> dict[str, str]:
             for p in sorted(root.rglob("*")) if p.is_file() and not p.is_symlink()}
 
 
-BASE_TABLES = ("assignment", "notebook", "base_cell", "grade_cell", "solution_cell",
-               "source_cell", "task_cell", "student")
+BASE_TABLES = ("assignment", "notebook", "base_cell", "grade_cells", "solution_cells",
+               "source_cell", "task_cells", "student")
 
 
 def _gradebook(db: Path, victim: str) -> dict[str, list]:
     """The assignment's own tables, the roster, and every grade of the victim's."""
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     try:
-        out = {t: sorted(map(repr, con.execute(f"select * from {t}"))) for t in BASE_TABLES}
+        present = {r[0] for r in con.execute("select name from sqlite_master where type='table'")}
+        out = {t: sorted(map(repr, con.execute(f"select * from {t}")))
+               for t in BASE_TABLES if t in present}
         out["victim's grades"] = sorted(map(repr, con.execute(
             "select g.* from grade g join submitted_notebook n on g.notebook_id = n.id "
             "join submitted_assignment a on n.assignment_id = a.id where a.student_id = ?",
