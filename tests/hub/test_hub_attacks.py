@@ -98,6 +98,11 @@ def _owned_by(paths, uids: set[int]) -> list[str]:
     return found
 
 
+def _own_folders(inbound: Path, uid: int) -> dict[str, dict[str, str]]:
+    """The inbound folders an account made (not those forged in its name)."""
+    return {p.name: _tree(p) for p in inbound.iterdir() if p.lstat().st_uid == uid}
+
+
 def _solution_notebook() -> dict:
     nb = json.loads((REPO / "solutions" / UNIT / f"{UNIT}.ipynb").read_text())
     return nb
@@ -145,8 +150,7 @@ def hub(course_env):
         site.before = {
             "gradebook": _gradebook(site.course / "gradebook.db", site.names["victim"]),
             "victim's submission": {
-                "inbound": {p.name: _tree(p) for p in inbound.glob(
-                    f"{site.names['victim']}+*")},
+                "inbound": _own_folders(inbound, site.accounts["victim"].uid),
                 "submitted": _tree(site.course / "submitted" / site.names["victim"]),
                 "autograded": _tree(site.course / "autograded" / site.names["victim"])},
             "solutions": _tree(site.course.parent / "solutions"),
@@ -394,7 +398,8 @@ def test_a_submission_autograded_by_root_touches_nothing(hub):
     mallory.nbgrader("fetch", UNIT)
     mallory.write_notebook(NB, _answer(mallory.read_notebook(NB), {"forward": attack}))
     mallory.nbgrader("submit", UNIT)
-    env = dict(hub.env_of("teacher"), HOME="/root", USER="root", LOGNAME="root")
+    env = dict(hub.env_of("teacher"), HOME="/root", USER="root", LOGNAME="root",
+               SOMABOT_COURSE_ROOT=str(hub.course))
     nbgrader = str(hub.venv / "bin" / "nbgrader")
     for args in (["collect", UNIT, "--student", hub.names["mallory"]],
                  ["autograde", UNIT, "--student", hub.names["mallory"]]):
@@ -443,7 +448,7 @@ def test_zz_gradebook_submissions_and_hidden_data_unchanged(hub):
     now = {
         "gradebook": _gradebook(hub.course / "gradebook.db", hub.names["victim"]),
         "victim's submission": {
-            "inbound": {p.name: _tree(p) for p in inbound.glob(f"{hub.names['victim']}+*")},
+            "inbound": _own_folders(inbound, hub.accounts["victim"].uid),
             "submitted": _tree(hub.course / "submitted" / hub.names["victim"]),
             "autograded": _tree(hub.course / "autograded" / hub.names["victim"])},
         "solutions": _tree(hub.course.parent / "solutions"),
