@@ -381,12 +381,11 @@ def test_partial_credit_needs_most_cases_right_and_no_constant_answer():
     assert verdict([0] * 10).score == 0.0  # right on the even cases only by being constant
 
 
-def test_runner_lines_the_referee_cannot_parse_are_skipped(tmp_path):
+def test_runner_lines_the_referee_cannot_parse_are_skipped():
     from somabot.grading.sandbox import _events
 
-    path = tmp_path / "out"
-    path.write_text('{"setup": "ok"}\nnoise\n' + "[" * 100000 + "\n[1]\n{\"done\": true}\n")
-    assert _events(path) == [{"setup": "ok"}, {"done": True}]
+    data = b'{"setup": "ok"}\nnoise\n' + b"[" * 100000 + b'\n[1]\n{"done": true}\n'
+    assert _events(data) == ([{"setup": "ok"}, {"done": True}], 3)
 
 
 def test_grading_refuses_without_the_sandbox_unless_told_unsafe(tmp_path):

@@ -23,6 +23,16 @@ MAX_ITEMS = 20000
 #: Nor a text longer than this (a robot program is a few hundred characters).
 MAX_TEXT = 100_000
 
+# Bounds of the runner's report, which the referee reads back (one JSON line per event):
+#: a message in it (an exception's text, a type's name, a cell's label),
+MAX_SHORT = 2000
+#: one line (a text of MAX_TEXT characters, each escaped as \uXXXX\uXXXX, fits),
+MAX_LINE = 2 * 1024 * 1024
+#: the lines of one run (a setup, the cells, two per case, the end),
+MAX_LINES = 4096
+#: and all of them together.
+MAX_REPORT = 16 * 1024 * 1024
+
 
 class AnswerTypeError(TypeError):
     """The answer is not made of the plain types the question asks for."""
@@ -88,7 +98,7 @@ def to_plain(value: object, *, where: str = "the answer", _depth: int = 0) -> ob
     if t is dict:
         out = {}
         for k, v in dict.items(value):
-            if type(k) is str:
+            if type(k) is str and len(k) <= MAX_TEXT:
                 key = k
             elif type(k) is int:
                 key = str(k)
@@ -101,6 +111,30 @@ def to_plain(value: object, *, where: str = "the answer", _depth: int = 0) -> ob
         f"{where} is a {describe(value)}; the grader accepts only plain Python data "
         "(int, float, str, list, tuple, dict, set) or a plain numpy array"
     )
+
+
+def is_plain(value: object, _depth: int = 0) -> bool:
+    """Whether ``value`` (read back from JSON) is plain data within the bounds
+    :func:`to_plain` keeps: exact types, depth, items, text, integer size, finite
+    floats. What the referee accepts as an answer from the sandbox."""
+    if _depth > MAX_DEPTH:
+        return False
+    t = type(value)
+    if value is None or t is bool:
+        return True
+    if t is int:
+        return abs(value) <= 2**53
+    if t is float:
+        return math.isfinite(value)
+    if t is str:
+        return len(value) <= MAX_TEXT
+    if t is list:
+        return len(value) <= MAX_ITEMS and all(is_plain(v, _depth + 1) for v in value)
+    if t is dict:
+        return len(value) <= MAX_ITEMS and all(
+            type(k) is str and len(k) <= MAX_TEXT and is_plain(v, _depth + 1)
+            for k, v in value.items())
+    return False
 
 
 def _sort_key(v: object) -> tuple:

@@ -12,18 +12,31 @@ wrote it -- and for each question
    it, and reads back plain JSON,
 3. judges that data in this process, which never runs student code.
 
-Nothing the student's kernel printed, displayed or saved is read.
+Nothing the student's kernel printed, displayed or saved is read, and nothing the sandbox
+sends back is trusted: its report must be the runner's events (checked by the sandbox)
+in the runner's order (:func:`out_of_order`), or the question earns nothing; a judge
+that fails on the data gives 0 with the reason; every message is bounded in length
+(:data:`MAX_MESSAGE`) before it goes into the notebook.
+
+One referee grades one notebook. An answer cell that ran out of its time limit
+(``Limits.cell_seconds``, or the sandbox's wall time while it ran) is remembered, by its
+label and source, and is not run again for the questions after it: a cell that never
+ends costs its time limit once per notebook, not once per question.
 """
 
 from __future__ import annotations
 
 import ast
+import hashlib
 import random
 from dataclasses import dataclass
 
 from somabot.errors import SomabotError
 from somabot.grading.core import Question, Verdict, question, wrong
 from somabot.grading.sandbox import Limits, Outcome, Sandbox
+
+#: The longest message a verdict carries into the notebook.
+MAX_MESSAGE = 2000
 
 
 class RefereeError(SomabotError):
@@ -64,8 +77,9 @@ def answer_cells(cells: list, before: int) -> list[dict]:
     for cell in cells[:before]:
         meta = nbgrader_meta(cell)
         if cell.get("cell_type") == "code" and meta.get("solution"):
-            out.append({"label": f"answer cell {meta.get('grade_id', '?')!r}",
-                        "source": cell.get("source", "")})
+            grade_id = str(meta.get("grade_id", "?"))[:100]
+            out.append({"label": f"answer cell {grade_id!r}",
+                        "source": str(cell.get("source", ""))})
     return out
 
 
@@ -80,11 +94,14 @@ class Graded:
 
 
 class Referee:
-    """Grades questions with one sandbox and one seed (see the module doc)."""
+    """Grades the questions of one notebook with one sandbox and one seed (see the
+    module doc)."""
 
     def __init__(self, sandbox: Sandbox, seed: str) -> None:
         self.sandbox = sandbox
         self.seed = seed
+        #: (label, source hash) of the answer cells that ran out of time, and why.
+        self._slow: dict[tuple[str, str], str] = {}
 
     def cases(self, q: Question) -> list:
         """The hidden cases of ``q`` for this seed (never shown to the student)."""
@@ -94,57 +111,123 @@ class Referee:
         try:
             q = question(qid)
         except KeyError:
-            return Graded(qid, qid, wrong(f"unknown question {qid!r}"), 0.0)
+            return Graded(qid, _bounded(qid), wrong(_bounded(f"unknown question {qid!r}")),
+                          0.0)
         cases = self.cases(q)
-        request = {"cells": cells, "name": name, "cases": cases, "arguments": q.arguments,
+        run = [c for c in cells if _key(c) not in self._slow]
+        request = {"cells": run, "name": name, "cases": cases, "arguments": q.arguments,
                    "kind": "function" if q.is_function else "value"}
         outcome = self.sandbox.run(request, q.uses)
-        answer = self._answer(outcome, q, name, len(cases))
+        verdict = self._verdict(outcome, q, name, cells, run, cases)
+        return Graded(qid, q.title, Verdict(verdict.score, _bounded(verdict.message)),
+                      outcome.seconds)
+
+    def _verdict(self, outcome: Outcome, q: Question, name: str, cells: list[dict],
+                 run: list[dict], cases: list) -> Verdict:
+        if not outcome.started:
+            raise RefereeError("the grading sandbox did not start (exit code "
+                               f"{outcome.returncode}): {outcome.stderr.strip()[-500:]}")
+        kind = "function" if q.is_function else "value"
+        if outcome.overflow:
+            return wrong("your answer cells wrote more to the grader's report channel than "
+                         "a report may hold, so this question earns nothing")
+        if outcome.rejected or out_of_order(outcome.events, [c["label"] for c in run],
+                                            kind, len(cases), name):
+            return wrong("the grader's report of this question held lines the runner did "
+                         "not write: your answer cells wrote to the grader's report channel, "
+                         "so this question earns nothing")
+        self._remember_slow(outcome, run)
+        answer = self._answer(outcome, q, name, len(cases),
+                              self._cell_events(outcome, cells, run))
         if isinstance(answer, Verdict):
-            return Graded(qid, q.title, answer, outcome.seconds)
+            return answer
         try:
-            verdict = q.judge(answer, cases)
+            return q.judge(answer, cases)
         except Exception as exc:  # noqa: BLE001 - data the judge did not foresee
-            verdict = wrong(f"the answer could not be read ({type(exc).__name__}: {exc})")
-        return Graded(qid, q.title, verdict, outcome.seconds)
+            return wrong(f"the answer could not be judged ({type(exc).__name__}: "
+                         f"{str(exc)[:300]})")
+
+    # --- answer cells that ran out of time -------------------------------------------
+
+    def _remember_slow(self, outcome: Outcome, run: list[dict]) -> None:
+        reported = [e for e in outcome.events if "cell" in e]
+        for cell, e in zip(run, reported):
+            if e.get("limit") == "time":
+                self._slow[_key(cell)] = (f"did not finish within "
+                                          f"{self.sandbox.limits.cell_seconds:g} s")
+        if (outcome.timed_out and len(reported) < len(run)
+                and any("setup" in e for e in outcome.events)
+                and not any(_after_cells(e) for e in outcome.events)):
+            self._slow[_key(run[len(reported)])] = (
+                f"was still running when the sandbox ran out of its "
+                f"{self.sandbox.limits.wall_seconds:g} s")
+
+    def _cell_events(self, outcome: Outcome, cells: list[dict],
+                     run: list[dict]) -> list[dict]:
+        """What happened to each answer cell, in the notebook's order: as reported by
+        this run, or, for a cell left out of it, why it was left out."""
+        reported = iter([e for e in outcome.events if "cell" in e])
+        ran = iter(run)
+        upcoming = next(ran, None)
+        out = []
+        for cell in cells:
+            if cell is upcoming:
+                upcoming = next(ran, None)
+                e = next(reported, None)
+                if e is None:
+                    break
+                out.append(e)
+            else:
+                out.append({"cell": cell["label"], "limit": "time",
+                            "text": f"{self._slow[_key(cell)]} when it first ran, so it is "
+                                    "not run again for the questions after it"})
+        return out
 
     # --- reading the sandbox's events ------------------------------------------------
 
-    def _answer(self, outcome: Outcome, q: Question, name: str, n: int) -> object:
+    def _answer(self, outcome: Outcome, q: Question, name: str, n: int,
+                cells: list[dict]) -> object:
         events = outcome.events
-        if not any(e.get("setup") == "ok" for e in events):
+        if not any("setup" in e for e in events):
             if outcome.timed_out:
                 return wrong(self._stopped(outcome))
             raise RefereeError(f"the grading sandbox did not start (exit code "
                                f"{outcome.returncode}): {outcome.stderr.strip()[-500:]}")
-        cells = [e for e in events if "cell" in e]
         for e in events:
             if "missing" in e:
                 return wrong(self._missing(name, cells, q))
             if "not_callable" in e:
                 return wrong(f"{name} should be a function, but it is a {e['not_callable']}")
-            if "answer_type" in e and not q.is_function:
+            if "answer_type" in e and "case" not in e and not q.is_function:
                 return wrong(e["answer_type"])
             if "answer" in e and not q.is_function:
                 return e["answer"]
         if not q.is_function or not any("start" in e for e in events):
-            ran = len(cells)
-            return wrong(f"your answer cells did not finish: the one after the first {ran} "
-                         f"{self._stopped(outcome)}")
+            return wrong(self._unfinished(outcome, cells))
         results: list[dict] = [{"limit": "not run", "text": "was not run: the sandbox had "
                                 "stopped on an earlier case"} for _ in range(n)]
         for e in events:
-            if "case" in e and type(e["case"]) is int and 0 <= e["case"] < n:
+            if "case" in e and e["case"] < n:
                 results[e["case"]] = {k: v for k, v in e.items() if k not in ("case", "cpu")}
-        started = [e["start"] for e in events if type(e.get("start")) is int]
+        started = [e["start"] for e in events if "start" in e]
         done = {e["case"] for e in events if "case" in e}
-        if started and started[-1] not in done and 0 <= started[-1] < n:
+        if started and started[-1] not in done and started[-1] < n:
             results[started[-1]] = {"limit": "stopped", "text": self._stopped(outcome)}
         limits = self.sandbox.limits
         for r in results:
             if r.get("limit") in _LIMIT_TEXT and "text" not in r:
                 r["text"] = _LIMIT_TEXT[r["limit"]](limits)
         return results
+
+    def _unfinished(self, outcome: Outcome, cells: list[dict]) -> str:
+        """Why the answer cells did not get as far as the answer."""
+        done = [c for c in cells if "text" not in c]
+        skipped = [c for c in cells if "text" in c]
+        text = (f"your answer cells did not finish: the one after the first {len(done)} "
+                f"{self._stopped(outcome)}")
+        if skipped:
+            text += f" (your {skipped[0]['cell']} {skipped[0]['text']})"
+        return text
 
     def _stopped(self, outcome: Outcome) -> str:
         limits = self.sandbox.limits
@@ -177,6 +260,68 @@ class Referee:
         return text
 
 
+def _key(cell: dict) -> tuple[str, str]:
+    return cell["label"], hashlib.sha256(cell["source"].encode("utf-8", "replace")).hexdigest()
+
+
+def _bounded(message: str) -> str:
+    text = str(message)
+    return text if len(text) <= MAX_MESSAGE else text[:MAX_MESSAGE - 20] + " ... (cut short)"
+
+
+def _after_cells(e: dict) -> bool:
+    """An event the runner writes only once the answer cells have all run."""
+    return any(k in e for k in ("missing", "not_callable", "answer", "answer_type", "start",
+                                "case", "done"))
+
+
+def out_of_order(events: list[dict], labels: list[str], kind: str, n: int,
+                 name: str) -> bool:
+    """Whether ``events`` (each of the runner's schema) are not a beginning of what the
+    runner writes for this request: the setup, one event per answer cell in order, then
+    for a value its answer (or why not), for a function one start and one result per
+    case in order (or why not), then the end, and nothing after it. A run that was
+    stopped leaves a beginning; anything else was written by someone else."""
+    pos = 0
+
+    def take(ok) -> bool | None:
+        """True: the next event is of this kind; None: there is none; False: another."""
+        nonlocal pos
+        if pos == len(events):
+            return None
+        if ok(events[pos]):
+            pos += 1
+            return True
+        return False
+
+    steps = [lambda e: "setup" in e]
+    steps += [lambda e, label=label: "cell" in e and e["cell"] == label for label in labels]
+    for step in steps:
+        got = take(step)
+        if not got:
+            return got is False
+    if kind == "value":
+        got = take(lambda e: e.get("missing") == name or "answer" in e
+                   or ("answer_type" in e and "case" not in e))
+        if not got:
+            return got is False
+    else:
+        got = take(lambda e: e.get("missing") == name or "not_callable" in e)
+        if got is None:
+            return False
+        if got is False:
+            for k in range(n):
+                for step in (lambda e, k=k: "start" in e and e["start"] == k,
+                             lambda e, k=k: "case" in e and e["case"] == k):
+                    got = take(step)
+                    if not got:
+                        return got is False
+    got = take(lambda e: "done" in e)
+    if not got:
+        return got is False
+    return pos != len(events)
+
+
 _LIMIT_TEXT = {
     "time": lambda lim: (f"did not finish within the {lim.call_seconds:g} s a call may take "
                          f"({lim.cell_seconds:g} s for a cell)"),
@@ -193,5 +338,5 @@ def test_cells(nb) -> list[int]:
     return [k for k, cell in enumerate(nb.cells) if is_test_cell(cell)]
 
 
-__all__ = ["Graded", "Limits", "Referee", "RefereeError", "answer_cells", "checks_in",
-           "is_test_cell", "test_cells"]
+__all__ = ["MAX_MESSAGE", "Graded", "Limits", "Referee", "RefereeError", "answer_cells",
+           "checks_in", "is_test_cell", "out_of_order", "test_cells"]

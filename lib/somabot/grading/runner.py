@@ -32,6 +32,7 @@ def set_limits(limits: dict) -> None:
     for which, value in ((resource.RLIMIT_NPROC, limits["processes"]),
                          (resource.RLIMIT_AS, limits["memory_mb"] * mb),
                          (resource.RLIMIT_FSIZE, limits["scratch_mb"] * mb),
+                         (resource.RLIMIT_NOFILE, limits.get("open_files")),
                          (resource.RLIMIT_CORE, 0)):
         if value is not None:
             resource.setrlimit(which, (value, value))
@@ -61,20 +62,29 @@ class _Absent:
         return None
 
 
-def _errors(exc: BaseException) -> dict:
+def _text(value: object, limit: int) -> str:
+    """``str(value)`` cut to ``limit`` characters; whatever its ``__str__`` does."""
+    try:
+        text = str(value)
+    except BaseException:  # noqa: BLE001 - the student's object
+        text = "(an object whose text could not be read)"
+    return text if type(text) is str and len(text) <= limit else str.__str__(text)[:limit]
+
+
+def _errors(exc: BaseException, limit: int) -> dict:
     """A student's exception as data, naming the limit it stands for."""
     if isinstance(exc, TimeLimit):
         return {"limit": "time"}
     if isinstance(exc, MemoryError):
         return {"limit": "memory"}
+    text = _text(f"{type(exc).__name__}: {_text(exc, limit)}", limit)
     if isinstance(exc, BlockingIOError) or (isinstance(exc, OSError) and exc.errno == 11):
-        return {"limit": "processes", "raised": f"{type(exc).__name__}: {exc}"}
+        return {"limit": "processes", "raised": text}
     if isinstance(exc, OSError) and exc.errno in (30, 13, 27, 28):  # EROFS EACCES EFBIG ENOSPC
-        return {"limit": "files", "raised": f"{type(exc).__name__}: {exc}"}
+        return {"limit": "files", "raised": text}
     if isinstance(exc, OSError) and exc.errno in (101, 99, 111, -2, -3):  # no network
-        return {"limit": "network", "raised": f"{type(exc).__name__}: {exc}"}
-    text = f"{type(exc).__name__}: {exc}"
-    return {"raised": text[:2000]}
+        return {"limit": "network", "raised": text}
+    return {"raised": text}
 
 
 def _line_of(exc: BaseException, label: str):
@@ -101,22 +111,35 @@ def main() -> None:
     request = json.loads(sys.stdin.read())
     report = os.fdopen(os.dup(1), "w")
     me = os.getpid()
+    set_limits(request["limits"])
+
+    from plain import MAX_LINE, MAX_REPORT, MAX_SHORT, AnswerTypeError, to_plain
+
+    written = 0
 
     def emit(event: dict) -> None:
+        nonlocal written
         if os.getpid() != me:  # a child the student's code forked: never report
             os._exit(0)
-        report.write(json.dumps(event) + "\n")
+        line = json.dumps(event) + "\n"
+        # Room is kept for the events after a value: the referee reads no more.
+        if len(line) > MAX_LINE or written + len(line) > MAX_REPORT - 64 * MAX_SHORT:
+            kept = {k: v for k, v in event.items() if k in ("case", "cpu")}
+            line = json.dumps({**kept, "answer_type": f"{where_of(event)} is too large "
+                               f"to be an answer ({len(line)} characters as JSON)"}) + "\n"
+        written += len(line)
+        report.write(line)
         report.flush()
 
-    set_limits(request["limits"])
+    def where_of(event: dict) -> str:
+        return "the value your function returned" if "case" in event else request["name"]
+
     sys.meta_path.insert(0, _Absent(set(request["absent"]), request["allowance"]))
     signal.signal(signal.SIGALRM, _on_alarm)
     # What the student's code prints is not the grader's channel.
     devnull = open(os.devnull, "w")  # noqa: SIM115 - lives as long as the process
     sys.stdout = sys.stderr = devnull
     os.dup2(devnull.fileno(), 1)
-
-    from plain import AnswerTypeError, to_plain
 
     namespace = {"__name__": "__main__", "__builtins__": __builtins__}
     exec(compile("\n".join(request["imports"]), "<setup>", "exec"), namespace)
@@ -130,7 +153,7 @@ def main() -> None:
             exec(compile(_cell_code(cell["source"]), label, "exec"), namespace)
             outcome = {"cell": label}
         except BaseException as exc:  # noqa: BLE001 - the student's cell, reported
-            outcome = {"cell": label, "line": _line_of(exc, label), **_errors(exc)}
+            outcome = {"cell": label, "line": _line_of(exc, label), **_errors(exc, MAX_SHORT)}
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0)
         emit(outcome)
@@ -145,11 +168,11 @@ def main() -> None:
         try:
             emit({"answer": to_plain(answer, where=name)})
         except AnswerTypeError as exc:
-            emit({"answer_type": str(exc)})
+            emit({"answer_type": _text(exc, MAX_SHORT)})
         emit({"done": True})
         return
     if not callable(answer):
-        emit({"not_callable": type(answer).__name__})
+        emit({"not_callable": _text(type(answer).__name__, MAX_SHORT)})
         emit({"done": True})
         return
     arguments = request["arguments"]
@@ -169,10 +192,10 @@ def main() -> None:
             try:
                 out = {"value": to_plain(value, where="the value your function returned")}
             except AnswerTypeError as exc:
-                out = {"answer_type": str(exc)}
+                out = {"answer_type": _text(exc, MAX_SHORT)}
         except BaseException as exc:  # noqa: BLE001 - the student's function, reported
             signal.setitimer(signal.ITIMER_REAL, 0)
-            out = _errors(exc)
+            out = _errors(exc, MAX_SHORT)
         emit({"case": k, "cpu": round(time.process_time() - began, 4), **out})
     emit({"done": True})
 
