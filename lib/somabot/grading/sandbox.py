@@ -24,6 +24,9 @@ PID, network, IPC and UTS namespaces, and holds no privilege whoever runs the gr
   gradebook, the exchange, other students' work, the hidden cases' generators and the
   real library are not there.
 * **network**: none (a new network namespace has only a loopback that is down).
+* **system calls**: a seccomp filter (:mod:`somabot.grading.syscalls`) refuses the
+  ones that take memory no limit counts (System V shared memory, ``memfd_create``),
+  change mounts or namespaces, or reach other processes and kernel interfaces.
 * **limits**: processes (``RLIMIT_NPROC``), memory (``RLIMIT_AS``), open files, CPU
   time, file size, wall time (the process group is killed).
 * **the report**: the runner's JSON lines come back through a pipe that the grader
@@ -65,6 +68,7 @@ from pathlib import Path
 import numpy
 
 from somabot.errors import SomabotError
+from somabot.grading import syscalls
 from somabot.grading.plain import MAX_LINE, MAX_LINES, MAX_REPORT, MAX_SHORT, is_plain
 from somabot.grading.views import MASKED_STDLIB, Uses, write_views
 
@@ -197,6 +201,10 @@ def problem(bwrap: str = "bwrap") -> str | None:
     if missing:
         return (f"this bubblewrap ({path}) does not know {', '.join(missing)}; the sandbox "
                 "needs bubblewrap 0.8.0 or newer")
+    try:
+        _filter()
+    except syscalls.UnknownArchitecture as exc:
+        return str(exc)
     uid = throwaway_id() if os.geteuid() == 0 else None
     who = f"the unprivileged uid {uid}" if uid is not None else "this user"
     try:
@@ -395,7 +403,12 @@ class Sandbox:
                 else:
                     status_r, status_w = os.pipe()
                     fds.append(status_w)
-                    command, env, cwd = self._bwrap_command(lib, status_w), {}, "/"
+                    filter_r, filter_w = os.pipe()
+                    fds.append(filter_r)
+                    with os.fdopen(filter_w, "wb") as f:  # a few hundred bytes: no block
+                        f.write(_filter())
+                    command = self._bwrap_command(lib, status_w, filter_r)
+                    env, cwd = {}, "/"
                     if self._aliases is not None and uid is not None:
                         command, drop = self._aliases.command(uid) + command, {}
                 for fd in fds:
@@ -458,14 +471,15 @@ class Sandbox:
             binds.append((str(numpy_dir.with_name("numpy.libs")), "/grader/ext/numpy.libs"))
         return binds
 
-    def _bwrap_command(self, lib: Path, status_fd: int) -> list[str]:
-        """bubblewrap's command line."""
+    def _bwrap_command(self, lib: Path, status_fd: int, filter_fd: int) -> list[str]:
+        """bubblewrap's command line (``filter_fd``: the seccomp filter to read)."""
         source = self._aliases.source if self._aliases is not None else str
         python = os.path.realpath(sys.executable)
         args = [self.bwrap, "--unshare-user", "--unshare-pid", "--unshare-net",
                 "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",
                 "--disable-userns", "--cap-drop", "ALL", "--die-with-parent",
-                "--new-session", "--clearenv", "--json-status-fd", str(status_fd)]
+                "--new-session", "--clearenv", "--json-status-fd", str(status_fd),
+                "--seccomp", str(filter_fd)]
         for key, value in self._env("/tmp").items():
             args += ["--setenv", key, value]
         for link in ("lib", "lib64"):
@@ -595,6 +609,11 @@ class _Aliases:
 #: its path (``-S``: no site-packages at all).
 _BOOT = ("import sys; sys.path[:0] = [{lib!r}, {ext!r}, {runner!r}]; "
          "import runpy; runpy.run_path({runner!r} + '/runner.py', run_name='__main__')")
+
+
+@functools.cache
+def _filter() -> bytes:
+    return syscalls.program()
 
 
 def _collect(proc: subprocess.Popen, deadline: float) -> tuple[bytes, bytes, str]:
