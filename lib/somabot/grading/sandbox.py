@@ -44,6 +44,7 @@ root -- but without the namespaces.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import functools
 import glob
 import grp
@@ -389,8 +390,7 @@ class Sandbox:
         fds: list[int] = []
         drop = _drop(uid)
         with tempfile.TemporaryDirectory(prefix="somabot-run-") as tmp:
-            request_path = Path(tmp, "request")
-            request_path.write_text(json.dumps(full))
+            stdin = _sealed("somabot-request", json.dumps(full).encode())
             status_r = None
             try:
                 if self.unsafe:
@@ -414,17 +414,15 @@ class Sandbox:
                 for fd in fds:
                     os.set_inheritable(fd, True)
                 began = time.perf_counter()
-                with open(request_path, "rb") as stdin:
-                    proc = subprocess.Popen(
-                        command, stdin=stdin, stdout=subprocess.PIPE,
-                        stderr=subprocess.PIPE, cwd=cwd, pass_fds=fds, env=env,
-                        start_new_session=True, **drop)
+                proc = subprocess.Popen(
+                    command, stdin=stdin, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                    cwd=cwd, pass_fds=fds, env=env, start_new_session=True, **drop)
             except BaseException:
                 if status_r is not None:
                     os.close(status_r)
                 raise
             finally:
-                for fd in fds:
+                for fd in [stdin, *fds]:
                     os.close(fd)
             try:
                 out, err, how = _collect(proc, began + self.limits.wall_seconds)
@@ -611,12 +609,25 @@ _BOOT = ("import sys; sys.path[:0] = [{lib!r}, {ext!r}, {runner!r}]; "
          "import runpy; runpy.run_path({runner!r} + '/runner.py', run_name='__main__')")
 
 
+def _sealed(name: str, data: bytes) -> int:
+    """A memory file holding ``data``, sealed: the sandbox can read it (its stdin) but
+    nobody can change it, not even by reopening ``/proc/self/fd/0`` for writing."""
+    fd = os.memfd_create(name, os.MFD_CLOEXEC | os.MFD_ALLOW_SEALING)
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+    fcntl.fcntl(fd, fcntl.F_ADD_SEALS, fcntl.F_SEAL_SEAL | fcntl.F_SEAL_SHRINK
+                | fcntl.F_SEAL_GROW | fcntl.F_SEAL_WRITE)
+    os.lseek(fd, 0, os.SEEK_SET)
+    return fd
+
+
 @functools.cache
 def _filter() -> bytes:
     return syscalls.program()
 
 
-def _collect(proc: subprocess.Popen, deadline: float) -> tuple[bytes, bytes, str]:
+def _collect(proc: subprocess.Popen, deadline: float) -> tuple[bytearray, bytes, str]:
     """The runner's report (at most :data:`MAX_REPORT` bytes) and the last bytes of its
     stderr, read as they come, and how the run ended: ``"exited"``, ``"timeout"`` or
     ``"overflow"`` (the report outgrew its bound; the caller kills the run)."""
@@ -626,7 +637,7 @@ def _collect(proc: subprocess.Popen, deadline: float) -> tuple[bytes, bytes, str
         for f in (proc.stdout, proc.stderr):
             os.set_blocking(f.fileno(), False)
             sel.register(f, selectors.EVENT_READ)
-        while sel.get_map():
+        while sel.get_map() and how == "exited":
             now = time.perf_counter()
             if now >= deadline:
                 how = "timeout"
@@ -642,13 +653,15 @@ def _collect(proc: subprocess.Popen, deadline: float) -> tuple[bytes, bytes, str
                 elif key.fileobj is proc.stdout:
                     out += chunk
                     if len(out) > MAX_REPORT:
-                        return bytes(out[:MAX_REPORT]), bytes(err), "overflow"
+                        del out[MAX_REPORT:]  # in place: the report's bound is the memory
+                        how = "overflow"
+                        break
                 else:
                     err += chunk
                     del err[:-2000]
     proc.stdout.close()
     proc.stderr.close()
-    return bytes(out), bytes(err), how
+    return out, bytes(err), how
 
 
 def _read_available(fd: int) -> bytes:
@@ -774,7 +787,7 @@ SCHEMA = {
 }
 
 
-def _event(raw: bytes) -> dict | None:
+def _event(raw: bytes | bytearray) -> dict | None:
     """One line as the runner's event, or ``None``."""
     if len(raw) > MAX_LINE:
         return None
@@ -789,7 +802,7 @@ def _event(raw: bytes) -> dict | None:
     return event if check is not None and check(event) else None
 
 
-def _events(data: bytes) -> tuple[list[dict], int]:
+def _events(data: bytes | bytearray) -> tuple[list[dict], int]:
     """The runner's events in ``data`` (its report), and how many lines were not: bad
     JSON (``NaN``, ``Infinity`` and numbers beyond a float's range included), not of the
     schema, beyond :data:`MAX_LINE` or past :data:`MAX_LINES` lines. A last line without
