@@ -343,6 +343,37 @@ def test_plan_faults_explains_why_the_robot_cannot_build_a_solution():
     assert all(any(w in f for w in ("hang", "grasped", "cycle", "no order")) for f in faults)
 
 
+#: Wrong answers of many shapes, to draw out the judges' messages.
+WRONG = [0, 1, 0.5, -3, [0, 0, 0, 0], [1.5, 2.0, 3.0, 4.0], [0] * 5, [10.0] * 5,
+         [[0, 0, 0], [0, 1, 0], [0, 0, 1]], [[1, 0, 0], [0, 1, 0], [0, 0, -1]], "x", "XZ1", [],
+         {}, [[0]], [["X"]], [[1, 2], [3, 4]], {"a": 1}, [[0, 0, 0]], [["XZ1", "0"]],
+         [[1, 2, 3]], {"1": [2]}]
+
+
+def test_messages_show_numbers_as_plain_numbers():
+    """numpy 2 writes a float64 as ``np.float64(0.0)``; no message shows that."""
+    import re
+
+    from somabot.grading.core import shown
+
+    assert shown([np.float64(0.0), np.int64(3), (np.float32(1.5),), np.array([2.25, 1.0])],
+                 1) == "[0.0, 3, [1.5], [2.2, 1.0]]"
+    leaked, judged = [], 0
+    for qid, q in all_questions().items():
+        if qid == "robot.program_a_to_c":  # runs the simulator; its numbers are formatted
+            continue
+        for value in WRONG:
+            try:
+                verdict = (q.judge([{"value": value}] * len(q.visible()), q.visible())
+                           if q.is_function else q.judge(value, []))
+            except Exception:  # noqa: BLE001 - the referee gives such data 0 with the reason
+                continue
+            judged += 1
+            if re.search(r"np\.\w+\(", verdict.message):
+                leaked.append((qid, verdict.message))
+    assert judged > 100 and not leaked, leaked[:3]
+
+
 def test_graded_programs_are_bounded():
     from somabot.grading.robot_questions import _judge_program
 

@@ -20,6 +20,8 @@ import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from somabot.grading.views import Uses
 
 
@@ -195,6 +197,32 @@ def judge_cases(answer: object, cases: list, check: CaseCheck, describe: Callabl
 
 
 # --- helpers for judges ------------------------------------------------------------
+
+
+def shown(value: object, digits: int | None = None) -> str:
+    """``value`` as a message shows it to a student: numbers as the plain numbers they
+    are -- numpy's scalars and arrays through ``item``/``tolist`` (numpy 2 writes
+    ``np.float64(0.0)`` for ``0.0``), tuples as lists -- floats rounded to ``digits``
+    if given. Every number a judge takes from the library goes into a message through
+    this."""
+    return repr(_plain_numbers(value, digits))
+
+
+def _plain_numbers(value: object, digits: int | None) -> object:
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    elif isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, (list, tuple)):
+        return [_plain_numbers(v, digits) for v in value]
+    if isinstance(value, dict):
+        return {_plain_numbers(k, digits): _plain_numbers(v, digits) for k, v in value.items()}
+    if isinstance(value, float):
+        return round(float(value), digits) if digits is not None else float(value)
+    if isinstance(value, int) and not isinstance(value, bool):
+        return int(value)
+    return value
+
 
 
 def is_int_matrix(value: object, rows: int, cols: int) -> bool:

@@ -19,6 +19,7 @@ from somabot.grading.core import (
     register,
     right,
     shape_of,
+    shown,
     wrong,
 )
 from somabot.grading.views import Uses
@@ -64,8 +65,8 @@ def _check_forward(got, joints) -> str | None:
         hint = "; the distance from the base axis is right: check the base angle"
     elif abs(got[2] - p.z) > 1e-3:
         hint = "; check the height: the shoulder axis is d1 = 349 mm above the table"
-    return (f"for joints {joints} you returned {[round(v, 2) for v in got]}, expected "
-            f"{[round(v, 2) for v in expected]} ({err:.2f} mm off){hint}")
+    return (f"for joints {shown(joints)} you returned {shown(got, 2)}, expected "
+            f"{shown(expected, 2)} ({err:.2f} mm off){hint}")
 
 
 function_question(
@@ -98,7 +99,7 @@ def _random_target(rng: random.Random) -> list[float]:
 
 
 def _check_inverse(got, target) -> str | None:
-    where = f"for the pose {target}"
+    where = f"for the pose {shown(target)}"
     if not _numbers(got, 5):
         return (f"{where} you returned {shape_of(got)}; return the five joint angles "
                 "[base, shoulder, elbow, pitch, roll] in degrees")
@@ -107,9 +108,9 @@ def _check_inverse(got, target) -> str | None:
     p = kinematics.forward(got)
     err = float(np.linalg.norm(p.position - np.array(target[:3])))
     if err > 1e-2:
-        return (f"{where} your joints {[round(v, 2) for v in got]} put the tool centre point "
-                f"at {[round(v, 1) for v in p.position]}, {err:.1f} mm from the target; the "
-                f"library's solution is {[round(v, 2) for v in kinematics.inverse(target)]}")
+        return (f"{where} your joints {shown(got, 2)} put the tool centre point "
+                f"at {shown(p.position, 1)}, {err:.1f} mm from the target; the "
+                f"library's solution is {shown(kinematics.inverse(target), 2)}")
     if abs(p.pitch - target[3]) > 1e-3 or abs(got[4] - target[4]) > 1e-3:
         return (f"{where} the position is right but the approach elevation is {p.pitch:.2f} "
                 f"(wanted {target[3]}) and the roll {got[4]:.2f} (wanted {target[4]}): "
