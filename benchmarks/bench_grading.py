@@ -1,9 +1,11 @@
-"""Autograde time per notebook: real ``nbgrader autograde`` of the solution notebooks.
+"""Autograde time per notebook: real ``nbgrader autograde`` of the solution notebooks;
+and the cost of the sandbox's privilege drop per question.
 
 Run by hand from the repository root (the venv's bin first on PATH is arranged here):
 
     .venv/bin/python benchmarks/bench_grading.py [--students 3] [--rounds 3]
         [--modes sandbox,unsafe,before] [--before DIR]
+    .venv/bin/python benchmarks/bench_grading.py --privilege [--rounds 5] [--as-it-was REV]
 
 For each assignment it copies the course into a temporary directory, releases the
 assignment, submits the solution notebook as N students and times one ``nbgrader
@@ -13,13 +15,24 @@ it: ``--SandboxReferee.unsafe=True``), ``before`` (the grading of another checko
 ``--before DIR`` with its own ``.venv``: e.g. the commit before the sandbox, which ran
 the notebook in a kernel). The modes alternate within each round, so the ratios are
 taken side by side on the same (shared, noisy) machine.
+
+``--privilege`` times one sandbox run per question of the three solution notebooks
+(their answer cells, the hidden cases of one seed), side by side in one process: the
+sandbox as it is, and the sandbox as it was at ``--as-it-was`` (default ``a6f5650``,
+the last commit before the drop: as root it ran bubblewrap as root with every
+capability inside and a pids cgroup per run; its ``sandbox.py``, ``runner.py`` and
+``plain.py`` are loaded from git). Alternating per question and round, it prints the
+median seconds per question of each and the ratio (the drop's goal: at most 1.05).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import json
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -66,6 +79,70 @@ def autograde_seconds(repo: Path, bin_dir: Path, assignment: str, students: int,
         return (time.perf_counter() - start) / students
 
 
+def _old_sandbox(rev: str, folder: Path):
+    """The sandbox module as it was at ``rev`` (with its own runner and plain data)."""
+    for name in ("sandbox.py", "runner.py", "plain.py"):
+        text = subprocess.run(["git", "show", f"{rev}:lib/somabot/grading/{name}"], cwd=REPO,
+                              capture_output=True, text=True, check=True).stdout
+        (folder / name).write_text(text)
+    spec = importlib.util.spec_from_file_location("sandbox_as_it_was", folder / "sandbox.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _requests() -> list[tuple[str, dict, object]]:
+    """(question id, request, allowance) for every question of the solution notebooks."""
+    sys.path.insert(0, str(REPO / "lib"))
+    from somabot.grading.core import question
+    from somabot.grading.referee import Referee, answer_cells, checks_in, is_test_cell
+
+    out = []
+    for assignment in ASSIGNMENTS:
+        nb = json.loads((REPO / "solutions" / assignment / f"{assignment}.ipynb").read_text())
+        cells = [dict(c, source="".join(c["source"])) for c in nb["cells"]]
+        for k, cell in enumerate(cells):
+            if not is_test_cell(cell):
+                continue
+            for qid, name in checks_in(cell["source"]):
+                q = question(qid)
+                cases = Referee(None, seed="bench").cases(q)
+                out.append((qid, {"cells": answer_cells(cells, k), "name": name,
+                                  "cases": cases, "arguments": q.arguments,
+                                  "kind": "function" if q.is_function else "value"}, q.uses))
+    return out
+
+
+def privilege_cost(rounds: int, rev: str) -> None:
+    from somabot.grading.sandbox import Sandbox
+
+    with tempfile.TemporaryDirectory(prefix="somabot-bench-") as tmp:
+        old = _old_sandbox(rev, Path(tmp))
+        requests = _requests()
+        times: dict[str, list[float]] = {"as it was": [], "as it is": []}
+        with old.Sandbox() as was, Sandbox() as now:
+            for box in (was, now):  # views built, libraries listed: not timed
+                for _, request, uses in requests:
+                    box.run(request, uses)
+            for r in range(rounds):
+                for k, (_, request, uses) in enumerate(requests):
+                    order = [("as it was", was), ("as it is", now)]
+                    for label, box in order if (r + k) % 2 else order[::-1]:
+                        began = time.perf_counter()
+                        box.run(request, uses)
+                        times[label].append(time.perf_counter() - began)
+    who = "root" if os.geteuid() == 0 else "an ordinary user"
+    med = {label: statistics.median(t) for label, t in times.items()}
+    mean = {label: statistics.fmean(t) for label, t in times.items()}
+    print(f"{len(requests)} questions x {rounds} rounds, grading as {who} "
+          f"(as it was: {rev})")
+    for label in times:
+        print(f"  {label:10s} median {med[label]:.3f} s, mean {mean[label]:.3f} s per question")
+    print(f"  ratio as it is / as it was: median {med['as it is'] / med['as it was']:.3f}, "
+          f"mean {mean['as it is'] / mean['as it was']:.3f} (goal <= 1.05)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--students", type=int, default=3)
@@ -74,7 +151,13 @@ def main() -> None:
                     help="comma-separated: sandbox, unsafe (no bubblewrap), before")
     ap.add_argument("--before", type=Path, help="checkout (with .venv) for the before mode")
     ap.add_argument("--assignments", default=",".join(ASSIGNMENTS))
+    ap.add_argument("--privilege", action="store_true",
+                    help="time the sandbox per question as it is and as it was")
+    ap.add_argument("--as-it-was", default="a6f5650", help="the revision to compare with")
     args = ap.parse_args()
+    if args.privilege:
+        privilege_cost(args.rounds, args.as_it_was)
+        return
     modes = args.modes.split(",")
     for mode in modes:
         if mode not in MODES:
