@@ -5,7 +5,9 @@ pipeline **in place of** nbgrader's ``Execute``: the submitted notebook is never
 a kernel of the instructor's. nbgrader has already cleared every output and restored
 the test cells (and the read-only cells) from the gradebook; this preprocessor then
 grades each autograded test cell with :class:`~somabot.grading.referee.Referee` and
-writes the result as the cell's only output, which nbgrader's ``SaveAutoGrades`` scores:
+writes the result as the cell's only output, which nbgrader's ``SaveAutoGrades`` scores
+(one referee per notebook: an answer cell that ran out of time is run once per
+notebook, see :mod:`~somabot.grading.referee`; every message is bounded in length):
 
 * all right: a ``✓`` line (full points);
 * partly right: the messages and the points earned as the cell's value (nbgrader's
