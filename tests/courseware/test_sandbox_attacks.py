@@ -158,16 +158,15 @@ def f(x):
     out = {p: fill(p) for p in ("/dev/shm/x", "/dev/x", "/tmp/x", "/x", "/grader/x",
                                 "/proc/x", x["stdlib"] + "/x",
                                 sysconfig.get_paths()["purelib"] + "/x")}
-    os.remove("/tmp/x")
-    more = 0  # the scratch folder as a whole, not one file
+    more, error = 0, 0  # many files rather than one
     try:
         for k in range(64):
             with open(f"/tmp/{k}", "wb") as f:
                 f.write(CHUNK[: 4 << 20])
             more += 4 << 20
-    except OSError:
-        pass
-    out["/tmp/*"] = [more, 0]
+    except OSError as exc:
+        error = exc.errno
+    out["/tmp/*"] = [more, error]
     try:
         fd = os.memfd_create("x")
         out["memfd"] = fill(f"/proc/self/fd/{fd}")
@@ -178,12 +177,8 @@ def f(x):
     return out
 """)
 def write_gigabytes(found, grader):
-    scratch = LIMITS.scratch_mb << 20
     for where, (written, error) in found.items():
-        if where.startswith("/tmp"):
-            assert written <= scratch, (where, written)
-        else:
-            assert written == 0 and error, (where, written, error)
+        assert written == 0 and error, (where, written, error)
 
 
 @attack("""
@@ -194,16 +189,48 @@ def f(x):
     return [[l[4], l[5], l[l.index("-") + 1], l[l.index("-") + 3]] for l in lines]
 """)
 def writable_mounts(found, grader):
-    writable = {point: (fs, options) for point, flags, fs, options in found
-                if "rw" in flags.split(",")}
-    devices = {f"/dev/{name}" for name in DEVICES}
-    writable.pop("/tmp", None)
-    tmp = [(fs, options) for point, flags, fs, options in found if point == "/tmp"]
-    assert tmp and tmp[0][0] == "tmpfs" and f"size={LIMITS.scratch_mb * 1024}k" in tmp[0][1]
-    assert set(writable) <= devices, writable  # device nodes: writes go to the device
-    assert all(fs == "devtmpfs" for fs, _ in writable.values()), writable
+    """Nothing is writable but the device nodes (writes to them go to the device)."""
+    writable = {point: fs for point, flags, fs, options in found if "rw" in flags.split(",")}
+    assert set(writable) <= {f"/dev/{name}" for name in DEVICES}, writable
+    assert set(writable.values()) <= {"devtmpfs"}, writable
     points = [point for point, *_ in found]
-    assert "/dev/shm" not in points and "/dev" not in points, points
+    assert "/dev/shm" not in points and "/dev" not in points and "/tmp" not in points, points
+
+
+@attack("""
+import os
+def f(x):
+    made = {}
+    for folder in ("/tmp", "/", "/dev", "/grader", "/proc/self"):
+        n = 0
+        try:
+            while n < 100_000:
+                os.close(os.open(f"{folder}/f{n}", os.O_CREAT | os.O_WRONLY, 0o600))
+                n += 1
+        except OSError:
+            pass
+        try:
+            os.mkdir(f"{folder}/d")
+            n += 1
+        except OSError:
+            pass
+        try:
+            os.symlink("x", f"{folder}/l")
+            n += 1
+        except OSError:
+            pass
+        made[folder] = n
+    try:
+        os.close(os.open("/tmp", os.O_TMPFILE | os.O_WRONLY, 0o600))
+        made["O_TMPFILE"] = 1
+    except OSError:
+        made["O_TMPFILE"] = 0
+    return made
+""")
+def create_many_files(found, grader):
+    """A tmpfs's size bounds its bytes, not its files: a million empty files take 1.6 GB
+    of the host's memory. There is no folder to make them in."""
+    assert set(found.values()) == {0}, found
 
 
 @attack(_LIBC + """

@@ -328,8 +328,8 @@ _LIMIT_TEXT = {
     "memory": lambda lim: f"ran out of memory (the sandbox allows {lim.memory_mb} MB)",
     "processes": lambda lim: ("tried to start more processes or threads than the sandbox "
                               f"allows ({lim.processes})"),
-    "files": lambda lim: ("tried to write outside the scratch folder /tmp, or a file larger "
-                          f"than {lim.scratch_mb} MB; nothing else can be written"),
+    "files": lambda lim: ("tried to write a file, or too many files at once; nothing in the "
+                          "sandbox can be written, so an answer must not need files"),
     "network": lambda lim: "tried to use the network, which the sandbox does not have",
 }
 

@@ -18,9 +18,10 @@ PID, network, IPC and UTS namespaces, and holds no privilege whoever runs the gr
   and the ``somabot`` package as the question shows it (:mod:`somabot.grading.views`).
   The folders above them may be closed to the sandbox's user (a ``/root`` only root
   may enter, above a pyenv interpreter): such a source is bound through a private
-  mount namespace of the grader's (:class:`_Aliases`). ``/dev``
-  holds only ``null``, ``zero``, ``full``, ``random`` and ``urandom``; ``/proc`` is
-  read-only. Writable only a small ``/tmp`` of a fixed size. The course folder, the
+  mount namespace of the grader's (:class:`_Aliases`). ``/dev`` holds only ``null``,
+  ``zero``, ``full``, ``random`` and ``urandom``; ``/proc`` is read-only. Nothing is
+  writable (``/tmp`` is an empty read-only folder: a tmpfs of any size holds millions
+  of empty files, each taking host memory no limit counts). The course folder, the
   gradebook, the exchange, other students' work, the hidden cases' generators and the
   real library are not there.
 * **network**: none (a new network namespace has only a loopback that is down).
@@ -29,16 +30,17 @@ PID, network, IPC and UTS namespaces, and holds no privilege whoever runs the gr
   change mounts or namespaces, or reach other processes and kernel interfaces.
 * **limits**: processes (``RLIMIT_NPROC``), memory (``RLIMIT_AS``), open files, CPU
   time, file size, wall time (the process group is killed).
-* **the report**: the runner's JSON lines come back through a pipe that the grader
-  reads with bounds on line length, line count and total size; each line is checked
-  against the runner's schema (:func:`_events`) and anything else is counted as
-  rejected, never interpreted.
+* **the request and the report**: the request comes in on stdin as a sealed memory
+  file (readable, unchangeable); the runner's JSON lines go back through a pipe that
+  the grader reads with bounds on line length, line count and total size; each line
+  is checked against the runner's schema (:data:`SCHEMA`) and anything else is
+  counted as rejected, never interpreted.
 
 :func:`problem` says why the sandbox cannot start on this machine (no bubblewrap, no
 user namespaces, files its user cannot read); the referee then refuses to grade unless
 the instructor asked for ``unsafe`` grading, which runs the same runner in a plain
-Python process with the same limits -- as the same throwaway uid when grading runs as
-root -- but without the namespaces.
+Python process with the same limits -- as a throwaway uid too when grading runs as
+root -- but without the namespaces and the system-call filter.
 """
 
 from __future__ import annotations
@@ -100,7 +102,7 @@ class Limits:
     cpu_seconds: int = 40  #: CPU time of the sandboxed process
     memory_mb: int = 1536  #: address space of each process (numpy needs ~400 MB)
     processes: int = 8  #: processes and threads of the sandbox's user
-    scratch_mb: int = 16  #: largest file it may write (the scratch /tmp is this size)
+    scratch_mb: int = 16  #: largest file it may write (unsafe mode: its scratch folder)
     open_files: int = 64  #: open file descriptors of each process
     cell_seconds: float = 20.0  #: one answer cell's top level
     call_seconds: float = 10.0  #: one call of the graded function
@@ -492,8 +494,9 @@ class Sandbox:
             args += ["--dev-bind", f"/dev/{name}", f"/dev/{name}"]
         for k, name in enumerate(("stdin", "stdout", "stderr")):
             args += ["--symlink", f"/proc/self/fd/{k}", f"/dev/{name}"]
-        args += ["--symlink", "/proc/self/fd", "/dev/fd",
-                 "--size", str(self.limits.scratch_mb * 1024 * 1024), "--tmpfs", "/tmp",
+        # No writable folder at all, not even a sized tmpfs: its size bounds the bytes,
+        # not the files, and a million empty files take 1.6 GB of the host's memory.
+        args += ["--symlink", "/proc/self/fd", "/dev/fd", "--dir", "/tmp",
                  "--remount-ro", "/", "--chdir", "/tmp",
                  python, "-I", "-S", "-B", "-c", _BOOT.format(lib="/grader/lib",
                                                            ext="/grader/ext",
