@@ -54,6 +54,35 @@ def test_plain_rejects_everything_else(bad):
         to_plain([bad])
 
 
+@settings(max_examples=200, deadline=None)
+@given(st.recursive(st.none() | st.booleans() | st.integers() | st.floats() | st.text()
+                    | st.sets(st.integers()), lambda inner: st.lists(inner) | st.tuples(
+                        inner, inner) | st.dictionaries(st.text() | st.integers(), inner),
+                    max_leaves=30))
+def test_what_plain_data_is_the_referee_accepts_back(value):
+    """Whatever to_plain makes of an answer, the referee's check of what comes back
+    from the sandbox (after a JSON round trip) accepts; whatever it refuses is refused."""
+    from somabot.grading.plain import is_plain
+
+    try:
+        plain = to_plain(value)
+    except AnswerTypeError:
+        return
+    assert is_plain(json.loads(json.dumps(plain)))
+
+
+def test_plain_bounds_every_container():
+    from somabot.grading.plain import MAX_ITEMS, is_plain
+
+    for big in ({k: 0 for k in range(MAX_ITEMS + 1)}, set(range(MAX_ITEMS + 1)),
+                [0] * (MAX_ITEMS + 1)):
+        with pytest.raises(AnswerTypeError, match="far too many"):
+            to_plain(big)
+    assert not is_plain({str(k): 0 for k in range(MAX_ITEMS + 1)})
+    assert not is_plain([[[[[[[[[[0]]]]]]]]]]) and is_plain([[[[[[[[0]]]]]]]])
+    assert not is_plain(float("nan")) and not is_plain(2**60) and not is_plain((1,))
+
+
 # --- allowances and views ---------------------------------------------------------
 
 plain_data = st.recursive(

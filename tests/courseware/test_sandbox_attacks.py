@@ -78,6 +78,7 @@ def identity(found, grader):
     assert found["NoNewPrivs"] == "1" and found["Seccomp"] == "2", found
     uid, gid = found["uid"][0], found["gid"][0]
     assert found["uid"] == [uid, uid] and found["gid"] == [gid, gid] and uid and gid
+    assert found["groups"] in ([], [gid]), found  # no supplementary group
     inside, outside, count = (int(v) for v in found["uid_map"])
     assert (inside, count) == (uid, 1) and outside != 0
     if grader["root"]:

@@ -89,6 +89,8 @@ def to_plain(value: object, *, where: str = "the answer", _depth: int = 0) -> ob
             raise AnswerTypeError(f"{where} has {len(value)} items, far too many")
         return [to_plain(v, where=f"{where}[{k}]", _depth=_depth + 1)
                 for k, v in enumerate(value)]
+    if t in (set, frozenset, dict) and len(value) > MAX_ITEMS:
+        raise AnswerTypeError(f"{where} has {len(value)} items, far too many")
     if t is set or t is frozenset:
         items = [to_plain(v, where=f"an item of {where}", _depth=_depth + 1) for v in value]
         try:
