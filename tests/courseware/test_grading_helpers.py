@@ -232,9 +232,34 @@ def test_a_loop_at_a_cells_top_level_loses_that_cell_only(sandbox):
 
 
 def test_unsafe_grading_runs_the_same_runner_without_the_sandbox():
+    """... and, graded as root, as a throwaway uid: it cannot write what root owns."""
+    import os
+
+    from somabot.grading.sandbox import IDENTITIES
+
     with Sandbox(unsafe=True) as box:
         out = _run(box, "def f(x):\n    return x + 1\n")
+        who = _run(box, "import os\ndef f(x):\n    return [os.getuid(), os.getgid(), "
+                        "os.getgroups(), os.access('/etc/passwd', os.W_OK)]\n")
     assert _results(out)[0]["value"] == 2
+    uid, gid, groups, writes = _results(who)[0]["value"]
+    if os.geteuid() == 0:
+        assert uid in IDENTITIES and gid == uid and groups == [] and not writes
+    else:
+        assert uid == os.getuid()
+
+
+def test_problem_names_a_bound_file_the_sandboxs_user_cannot_read(tmp_path):
+    from somabot.grading.sandbox import _unreadable
+
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "ok.py").write_text("")
+    (tmp_path / "pkg" / "secret.py").write_text("")
+    assert _unreadable([(str(tmp_path / "pkg"), True, 0)]) is None
+    (tmp_path / "pkg" / "secret.py").chmod(0o600)
+    why = _unreadable([(str(tmp_path / "pkg"), True, 0)])
+    assert why.startswith("the sandbox's unprivileged user cannot read") and "secret.py" in why
+    assert why.count(". ") == 0  # one sentence
 
 
 # --- the self-check -------------------------------------------------------------
@@ -289,6 +314,25 @@ def _solution_cells(unit: str) -> list[dict]:
     nb = json.loads((REPO / "solutions" / unit / f"{unit}.ipynb").read_text())
     return [{"label": c["metadata"]["nbgrader"]["grade_id"], "source": "".join(c["source"])}
             for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("solution")]
+
+
+def test_a_judge_that_raises_gives_zero_with_the_reason():
+    from somabot.grading import core
+
+    def judge(answer, cases):
+        return {"score": 1 / 0}
+
+    if problem() is not None:
+        pytest.skip(f"no sandbox: {problem()}")
+    core.register(core.Question("unit.judge_raises", "A judge that fails", judge))
+    try:
+        with Sandbox() as box:
+            graded = Referee(box, seed="1").grade("unit.judge_raises", "answer",
+                                                  [{"label": "a", "source": "answer = 1\n"}])
+    finally:
+        del core._REGISTRY["unit.judge_raises"]  # the other tests see only the course's
+    assert graded.verdict.score == 0
+    assert "could not be judged (ZeroDivisionError" in graded.verdict.message
 
 
 def test_hidden_cases_change_with_the_seed_and_differ_from_the_visible_ones():

@@ -286,17 +286,23 @@ def _libpython() -> str | None:
 
 @functools.cache
 def _unreadable_by_others() -> str | None:
-    """One sentence naming a file or folder the sandbox's user (who is only "others"
-    to every file) cannot read, or ``None``."""
+    """One sentence naming a file or folder the sandbox binds that its user cannot
+    read, or ``None``."""
+    return _unreadable(list(dict.fromkeys(_bound_trees())))
+
+
+def _unreadable(trees: list[tuple[str, bool, int]]) -> str | None:
+    """One sentence naming a file or folder of ``trees`` (see :func:`_bound_trees`) that
+    a user who is only "others" to every file cannot read, or ``None``."""
     paths = sysconfig.get_paths(vars={"base": sys.base_prefix, "platbase": sys.base_prefix})
     skip = {os.path.realpath(p) for p in (paths["purelib"], paths["platlib"],
                                           os.path.join(paths["stdlib"], "test"))}
-    for root, walk, need in dict.fromkeys(_bound_trees()):
+    for root, walk, need in trees:
         for path, bits in _walked(root, skip) if walk else [(root, need)]:
             mode = os.stat(path).st_mode
             if mode & bits != bits:
                 return (f"the sandbox's unprivileged user cannot read {path} (mode "
-                        f"{stat.filemode(mode)}): make it readable by others, e.g. chmod "
+                        f"{stat.filemode(mode)}): make it readable by others, for example chmod "
                         "-R o+rX on it (the folders above it may stay closed)")
     return None
 
