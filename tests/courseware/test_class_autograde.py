@@ -271,9 +271,11 @@ def test_one_submission_outlasting_the_timeout_fails_alone(tmp_path):
     nbgrader(course, "generate_assignment", A, "--force")
     solution = read(course.parent / "solutions" / A / notebook_name(A))
     submit(course, A, "good", solution)
-    # Every question runs the answer cells above it: this one loops in each of them.
+    # A function that never returns costs its 10 s call limit on each of its 9 hidden
+    # cases, up to the sandbox's 60 s (a cell that never ends would cost its 20 s only
+    # once per notebook: the referee does not run it again).
     submit(course, A, "hang", with_answers(solution, {
-        "arrow_after": "while True:\n    pass\n"}))
+        "arrow_after": "def arrow_after(S, turns):\n    while True:\n        pass\n"}))
     code, data, err = autograde(course, "--timeout", "45")
     assert code == 1, err[-3000:]  # some submission failed
     result = by_student(data)

@@ -597,3 +597,23 @@ def test_a_cell_that_never_ends_is_run_once_per_notebook():
     assert not inverse.verdict.ok
     assert ("did not finish within 2 s when it first ran, so it is not run again for the "
             "questions after it") in inverse.verdict.message, inverse.verdict.message
+
+
+def test_a_cell_that_outlives_its_alarm_is_run_once_per_notebook():
+    """A cell that ignores the alarm of its time limit runs until the sandbox's CPU time
+    ends it; it is not run again either."""
+    cells = _unit1_cells()
+    k = next(i for i, c in enumerate(cells) if "def joints_for" in c["source"])
+    stubborn = {"label": "answer cell 'stubborn'", "source": (
+        "import signal\nsignal.signal(signal.SIGALRM, signal.SIG_IGN)\nwhile True:\n"
+        "    pass\n")}
+    cells.insert(k, stubborn)
+    with RecordingSandbox(Limits(wall_seconds=20, cpu_seconds=4, cell_seconds=2,
+                                 call_seconds=5)) as box:
+        referee = Referee(box, seed="stubborn")
+        forward, inverse, program = [referee.grade(q, n, cells) for q, n in QUESTIONS]
+        ran = [[c["label"] for c in r["cells"]] for r in box.requests]
+    assert stubborn["label"] in ran[0]
+    assert stubborn["label"] not in ran[1] and stubborn["label"] not in ran[2]
+    assert not forward.verdict.ok and "CPU time" in forward.verdict.message, forward.verdict
+    assert inverse.verdict.ok and program.verdict.ok, (inverse.verdict, program.verdict)

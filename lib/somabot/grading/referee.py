@@ -19,9 +19,10 @@ that fails on the data gives 0 with the reason; every message is bounded in leng
 (:data:`MAX_MESSAGE`) before it goes into the notebook.
 
 One referee grades one notebook. An answer cell that ran out of its time limit
-(``Limits.cell_seconds``, or the sandbox's wall time while it ran) is remembered, by its
-label and source, and is not run again for the questions after it: a cell that never
-ends costs its time limit once per notebook, not once per question.
+(``Limits.cell_seconds``), or that was running when the sandbox stopped (its wall or
+CPU time, a kill), is remembered by its label and source and is not run again for the
+questions after it: a cell that never ends costs its time limit once per notebook, not
+once per question.
 """
 
 from __future__ import annotations
@@ -155,12 +156,14 @@ class Referee:
             if e.get("limit") == "time":
                 self._slow[_key(cell)] = (f"did not finish within "
                                           f"{self.sandbox.limits.cell_seconds:g} s")
-        if (outcome.timed_out and len(reported) < len(run)
+        # The sandbox stopped (its wall time, its CPU time, killed) while a cell ran:
+        # that cell would stop it again.
+        stopped = outcome.timed_out or (outcome.returncode or 0) < 0 or \
+            outcome.returncode in (128 + 9, 128 + 24)
+        if (stopped and len(reported) < len(run)
                 and any("setup" in e for e in outcome.events)
                 and not any(_after_cells(e) for e in outcome.events)):
-            self._slow[_key(run[len(reported)])] = (
-                f"was still running when the sandbox ran out of its "
-                f"{self.sandbox.limits.wall_seconds:g} s")
+            self._slow[_key(run[len(reported)])] = self._stopped(outcome)
 
     def _cell_events(self, outcome: Outcome, cells: list[dict],
                      run: list[dict]) -> list[dict]:
