@@ -276,8 +276,8 @@ def test_one_submission_outlasting_the_timeout_costs_only_itself(tmp_path):
     nbgrader(course, "generate_assignment", A, "--force")
     solution = read(course.parent / "solutions" / A / notebook_name(A))
     submit(course, A, "good", solution)
-    # Every answer cell loops: grading it takes at least eight times a cell's time
-    # limit (20 s), far more than the honest one, even on a loaded machine.
+    # Every answer cell loops: each costs its 20 s once (the referee does not run a
+    # cell again that ran out of time), eight of them far more than the honest one.
     loops = {c.metadata.nbgrader["grade_id"]: "while True:\n    pass\n"
              for c in solution.cells if c.get("metadata", {}).get("nbgrader", {}).get(
                  "solution")}

@@ -54,6 +54,35 @@ def test_plain_rejects_everything_else(bad):
         to_plain([bad])
 
 
+@settings(max_examples=200, deadline=None)
+@given(st.recursive(st.none() | st.booleans() | st.integers() | st.floats() | st.text()
+                    | st.sets(st.integers()), lambda inner: st.lists(inner) | st.tuples(
+                        inner, inner) | st.dictionaries(st.text() | st.integers(), inner),
+                    max_leaves=30))
+def test_what_plain_data_is_the_referee_accepts_back(value):
+    """Whatever to_plain makes of an answer, the referee's check of what comes back
+    from the sandbox (after a JSON round trip) accepts; whatever it refuses is refused."""
+    from somabot.grading.plain import is_plain
+
+    try:
+        plain = to_plain(value)
+    except AnswerTypeError:
+        return
+    assert is_plain(json.loads(json.dumps(plain)))
+
+
+def test_plain_bounds_every_container():
+    from somabot.grading.plain import MAX_ITEMS, is_plain
+
+    for big in ({k: 0 for k in range(MAX_ITEMS + 1)}, set(range(MAX_ITEMS + 1)),
+                [0] * (MAX_ITEMS + 1)):
+        with pytest.raises(AnswerTypeError, match="far too many"):
+            to_plain(big)
+    assert not is_plain({str(k): 0 for k in range(MAX_ITEMS + 1)})
+    assert not is_plain([[[[[[[[[[0]]]]]]]]]]) and is_plain([[[[[[[[0]]]]]]]])
+    assert not is_plain(float("nan")) and not is_plain(2**60) and not is_plain((1,))
+
+
 # --- allowances and views ---------------------------------------------------------
 
 plain_data = st.recursive(
@@ -203,9 +232,34 @@ def test_a_loop_at_a_cells_top_level_loses_that_cell_only(sandbox):
 
 
 def test_unsafe_grading_runs_the_same_runner_without_the_sandbox():
+    """... and, graded as root, as a throwaway uid: it cannot write what root owns."""
+    import os
+
+    from somabot.grading.sandbox import IDENTITIES
+
     with Sandbox(unsafe=True) as box:
         out = _run(box, "def f(x):\n    return x + 1\n")
+        who = _run(box, "import os\ndef f(x):\n    return [os.getuid(), os.getgid(), "
+                        "os.getgroups(), os.access('/etc/passwd', os.W_OK)]\n")
     assert _results(out)[0]["value"] == 2
+    uid, gid, groups, writes = _results(who)[0]["value"]
+    if os.geteuid() == 0:
+        assert uid in IDENTITIES and gid == uid and groups == [] and not writes
+    else:
+        assert uid == os.getuid()
+
+
+def test_problem_names_a_bound_file_the_sandboxs_user_cannot_read(tmp_path):
+    from somabot.grading.sandbox import _unreadable
+
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "ok.py").write_text("")
+    (tmp_path / "pkg" / "secret.py").write_text("")
+    assert _unreadable([(str(tmp_path / "pkg"), True, 0)]) is None
+    (tmp_path / "pkg" / "secret.py").chmod(0o600)
+    why = _unreadable([(str(tmp_path / "pkg"), True, 0)])
+    assert why.startswith("the sandbox's unprivileged user cannot read") and "secret.py" in why
+    assert why.count(". ") == 0  # one sentence
 
 
 # --- the self-check -------------------------------------------------------------
@@ -260,6 +314,25 @@ def _solution_cells(unit: str) -> list[dict]:
     nb = json.loads((REPO / "solutions" / unit / f"{unit}.ipynb").read_text())
     return [{"label": c["metadata"]["nbgrader"]["grade_id"], "source": "".join(c["source"])}
             for c in nb["cells"] if c["metadata"].get("nbgrader", {}).get("solution")]
+
+
+def test_a_judge_that_raises_gives_zero_with_the_reason():
+    from somabot.grading import core
+
+    def judge(answer, cases):
+        return {"score": 1 / 0}
+
+    if problem() is not None:
+        pytest.skip(f"no sandbox: {problem()}")
+    core.register(core.Question("unit.judge_raises", "A judge that fails", judge))
+    try:
+        with Sandbox() as box:
+            graded = Referee(box, seed="1").grade("unit.judge_raises", "answer",
+                                                  [{"label": "a", "source": "answer = 1\n"}])
+    finally:
+        del core._REGISTRY["unit.judge_raises"]  # the other tests see only the course's
+    assert graded.verdict.score == 0
+    assert "could not be judged (ZeroDivisionError" in graded.verdict.message
 
 
 def test_hidden_cases_change_with_the_seed_and_differ_from_the_visible_ones():
@@ -343,6 +416,37 @@ def test_plan_faults_explains_why_the_robot_cannot_build_a_solution():
     assert all(any(w in f for w in ("hang", "grasped", "cycle", "no order")) for f in faults)
 
 
+#: Wrong answers of many shapes, to draw out the judges' messages.
+WRONG = [0, 1, 0.5, -3, [0, 0, 0, 0], [1.5, 2.0, 3.0, 4.0], [0] * 5, [10.0] * 5,
+         [[0, 0, 0], [0, 1, 0], [0, 0, 1]], [[1, 0, 0], [0, 1, 0], [0, 0, -1]], "x", "XZ1", [],
+         {}, [[0]], [["X"]], [[1, 2], [3, 4]], {"a": 1}, [[0, 0, 0]], [["XZ1", "0"]],
+         [[1, 2, 3]], {"1": [2]}]
+
+
+def test_messages_show_numbers_as_plain_numbers():
+    """numpy 2 writes a float64 as ``np.float64(0.0)``; no message shows that."""
+    import re
+
+    from somabot.grading.core import shown
+
+    assert shown([np.float64(0.0), np.int64(3), (np.float32(1.5),), np.array([2.25, 1.0])],
+                 1) == "[0.0, 3, [1.5], [2.2, 1.0]]"
+    leaked, judged = [], 0
+    for qid, q in all_questions().items():
+        if qid == "robot.program_a_to_c":  # runs the simulator; its numbers are formatted
+            continue
+        for value in WRONG:
+            try:
+                verdict = (q.judge([{"value": value}] * len(q.visible()), q.visible())
+                           if q.is_function else q.judge(value, []))
+            except Exception:  # noqa: BLE001 - the referee gives such data 0 with the reason
+                continue
+            judged += 1
+            if re.search(r"np\.\w+\(", verdict.message):
+                leaked.append((qid, verdict.message))
+    assert judged > 100 and not leaked, leaked[:3]
+
+
 def test_graded_programs_are_bounded():
     from somabot.grading.robot_questions import _judge_program
 
@@ -381,12 +485,11 @@ def test_partial_credit_needs_most_cases_right_and_no_constant_answer():
     assert verdict([0] * 10).score == 0.0  # right on the even cases only by being constant
 
 
-def test_runner_lines_the_referee_cannot_parse_are_skipped(tmp_path):
+def test_runner_lines_the_referee_cannot_parse_are_skipped():
     from somabot.grading.sandbox import _events
 
-    path = tmp_path / "out"
-    path.write_text('{"setup": "ok"}\nnoise\n' + "[" * 100000 + "\n[1]\n{\"done\": true}\n")
-    assert _events(path) == [{"setup": "ok"}, {"done": True}]
+    data = b'{"setup": "ok"}\nnoise\n' + b"[" * 100000 + b'\n[1]\n{"done": true}\n'
+    assert _events(data) == ([{"setup": "ok"}, {"done": True}], 3)
 
 
 def test_grading_refuses_without_the_sandbox_unless_told_unsafe(tmp_path):
