@@ -20,7 +20,7 @@ Questions live per unit in ``rotation_questions``, ``assembly_questions`` and
 
 from __future__ import annotations
 
-from somabot.grading.notebook import grading_mode, show
+from somabot.grading.notebook import grading_mode, show, using_answer
 from somabot.grading.selfcheck import GradingError, check
 
-__all__ = ["GradingError", "check", "grading_mode", "show"]
+__all__ = ["GradingError", "check", "grading_mode", "show", "using_answer"]

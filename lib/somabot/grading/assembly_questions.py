@@ -92,13 +92,20 @@ def random_plan(rng: random.Random) -> tuple[str, dict[str, list[list[int]]]]:
     return f"a Soma {name} (solution {k + 1}, parts renamed)", parts
 
 
+#: A part high over another with a gap between: still on top of it.
+BRIDGE = {"post": [(0, 0, 0)], "deck": [(0, 0, 2), (1, 0, 2)], "pier": [(1, 0, 0), (1, 0, 1)]}
+
+
+def _plan_case(name: str, parts: dict) -> dict:
+    return {"name": name, "parts": {k: [list(v) for v in cs] for k, cs in parts.items()}}
+
+
 def _plan_visible() -> list[dict]:
-    return [{"name": "Fig. 6 (a)", "parts": {k: [list(v) for v in cs] for k, cs in FIG6A.items()}}]
+    return [_plan_case("Fig. 6 (a)", FIG6A), _plan_case("a bridge over a gap", BRIDGE)]
 
 
 def _plan_hidden(rng: random.Random) -> list[dict]:
-    cases = [{"name": n, "parts": {k: [list(v) for v in cs] for k, cs in parts.items()}}
-             for n, parts in (("the two hooks", HOOKS), ("the arch", ARCH))]
+    cases = [_plan_case(n, parts) for n, parts in (("the two hooks", HOOKS), ("the arch", ARCH))]
     for _ in range(4):
         name, parts = random_plan(rng)
         cases.append({"name": name, "parts": parts})
@@ -140,7 +147,8 @@ def _check_place(got, case) -> str | None:
 
 function_question(
     "assembly.place", "Placing a piece", _check_place, lambda c: f"cells {c['cells']}, R {c['R']}",
-    visible=lambda: [_place_case("L", 0, (0, 0, 0)), _place_case("T", 5, (1, 2, 0))],
+    visible=lambda: [_place_case("L", 0, (0, 0, 0)), _place_case("T", 5, (1, 2, 0)),
+                     _place_case("A", 17, (-2, 0, 3))],
     hidden=_place_hidden,
     arguments=("cells", "R", "offset"),
     uses=PLAIN)
@@ -155,7 +163,11 @@ def _box(a: int, b: int, c: int) -> set:
 
 
 def _count_visible() -> list[dict]:
-    return [_count_case("L", _box(3, 3, 3)), _count_case("V", _box(2, 2, 2))]
+    """Boxes, and a body that is not one, for a piece with symmetric turns (T) and one
+    without (A)."""
+    return [_count_case("L", _box(3, 3, 3)), _count_case("V", _box(2, 2, 2)),
+            _count_case("T", builtin_figure("canal").cells),
+            _count_case("A", _box(2, 3, 2))]
 
 
 def _count_hidden(rng: random.Random) -> list[dict]:
@@ -255,10 +267,20 @@ def random_graph(rng: random.Random, cyclic: bool) -> dict:
     return _graph_case(f"a random graph {kind} on {n} vertices", names, sorted(edges))
 
 
+#: Graphs of the self-checks only (the hidden cases have others).
+_VISIBLE_GRAPHS = [
+    ("two parts on top of each other beside a third", ["p", "q", "r"],
+     [["p", "q"], ["q", "p"], ["r", "p"]]),
+    ("a cycle with ways in and out", ["0", "a", "b", "c", "d"],
+     [["a", "b"], ["b", "c"], ["c", "b"], ["c", "0"], ["d", "c"]]),
+]
+
+
 def _sequence_visible() -> list[dict]:
+    """An order that exists, no edges at all, and a cycle (no order: ``None``)."""
     g = _graph(_plan_visible()[0]["parts"])
     return [_graph_case("Fig. 6 (a)", g.nodes, g.edges),
-            _graph_case(*_GRAPHS[1])]
+            _graph_case(*_GRAPHS[1]), _graph_case(*_VISIBLE_GRAPHS[0])]
 
 
 def _graph_hidden(rng: random.Random, only_cyclic: bool) -> list[dict]:
@@ -330,7 +352,7 @@ def _check_cycle(got, case) -> str | None:
 
 function_question(
     "assembly.cycle", "Finding the cycle", _check_cycle, lambda c: c["name"],
-    visible=lambda: [_graph_case(*_GRAPHS[2])],
+    visible=lambda: [_graph_case(*_GRAPHS[2]), _graph_case(*_VISIBLE_GRAPHS[1])],
     hidden=lambda rng: _graph_hidden(rng, True),
     arguments=("vertices", "edges"),
     uses=PLAIN)
@@ -346,6 +368,35 @@ FIG8_PLACED = [(0, 0, 1), (0, 1, 1), (2, 0, 1), (2, 1, 0), (1, 3, 2), (0, 0, 0),
 def _fig8_case() -> dict:
     return {"name": "a Fig. 8-like example", "part": [list(c) for c in FIG8_PART],
             "placed": [list(c) for c in FIG8_PLACED]}
+
+
+def _scan_case(name: str, part, placed) -> dict:
+    return {"name": name, "part": [list(c) for c in part], "placed": [list(c) for c in placed]}
+
+
+#: A flat L: runs of 3, 2 and 1 squares along x and y.
+FLAT_L = [(0, 0, 1), (1, 0, 1), (2, 0, 1), (0, 1, 1), (0, 0, 0)]
+
+
+def _flat_l_alone() -> dict:
+    return _scan_case("an L lying flat, nothing placed", FLAT_L, [])
+
+
+def _flat_l_beside() -> dict:
+    """A placed unit at the end of its long run (a 2 there), one below its top layer
+    (no label) and one above it elsewhere."""
+    return _scan_case("an L lying flat beside placed parts", FLAT_L,
+                      [(3, 0, 1), (1, 1, 0), (2, 2, 2)])
+
+
+def _under_overhang() -> dict:
+    """A placed unit higher up over one of the part's squares: 2 wins over 1."""
+    return _scan_case("a part under an overhang", [(0, 0, 0), (1, 0, 0), (1, 1, 0)],
+                      [(1, 0, 2)])
+
+
+def _labels_visible() -> list[dict]:
+    return [_fig8_case(), _flat_l_beside(), _under_overhang()]
 
 
 def _scan_hidden(rng: random.Random) -> list[dict]:
@@ -398,7 +449,7 @@ def _check_labels(got, case) -> str | None:
 
 function_question(
     "assembly.labels", "Label matrix", _check_labels, lambda c: c["name"],
-    visible=lambda: [_fig8_case()],
+    visible=_labels_visible,
     hidden=_scan_hidden,
     arguments=("part", "placed"),
     uses=PLAIN)
@@ -439,7 +490,9 @@ def _check_runs(got, case) -> str | None:
 function_question(
     "assembly.runs", "Grasp runs", _check_runs,
     lambda c: f"{c['name']} with runs up to {c['max_len']}",
-    visible=lambda: [_run_case(_fig8_case(), max_run_length())],
+    visible=lambda: [_run_case(_fig8_case(), max_run_length()),
+                     _run_case(_flat_l_alone(), 3), _run_case(_flat_l_alone(), 2),
+                     _run_case(_flat_l_alone(), 1), _run_case(_flat_l_beside(), 3)],
     hidden=_runs_hidden,
     arguments=("labels", "max_len"),
     uses=PLAIN)

@@ -1,10 +1,12 @@
-"""Small helpers the course notebooks share: showing figures, and knowing when nbgrader
-is running the notebook (then heavy pictures and viewers are skipped -- checks never).
+"""Small helpers the course notebooks share: showing figures, knowing when nbgrader is
+running the notebook (then heavy pictures and viewers are skipped -- checks never), and
+cells that use a student's answer without stopping *Run All* when it is wrong.
 """
 
 from __future__ import annotations
 
 import io
+import math
 import os
 import time
 
@@ -31,17 +33,30 @@ def show(fig, *, dpi: int = 80) -> None:
 #: A replay embedded in a notebook holds at most about this many frames, so that a saved
 #: notebook stays small (the cube's 485 s at 25 fps would be ~20 MB).
 REPLAY_FRAMES = 1200
+#: A replay plays the robot's motion at most about this long (s): a longer run is played
+#: faster, by a whole factor, with the robot's time shown over it.
+REPLAY_SECONDS = 60.0
+
+
+def replay_speed(sim_seconds: float) -> int:
+    """How many times as fast as real time a replay of ``sim_seconds`` plays: 1 for a
+    program of a minute or less; the cube's 456 s at 8x, in 57 s."""
+    return max(1, math.ceil(sim_seconds / REPLAY_SECONDS))
 
 
 def replay_fps(sim_seconds: float, *, most: int = 25) -> int:
-    """Frames per second for an embedded replay of ``sim_seconds`` of robot time."""
-    return max(1, min(most, int(REPLAY_FRAMES / max(sim_seconds, 1e-9))))
+    """Frames per second for an embedded replay of ``sim_seconds`` of robot time, played
+    at :func:`replay_speed`."""
+    playback = sim_seconds / replay_speed(sim_seconds)
+    return max(1, min(most, int(REPLAY_FRAMES / max(playback, 1e-9))))
 
 
-def show_run(result, *, height: int = 420) -> None:
+def show_run(result, *, height: int = 420, marks: dict | None = None) -> None:
     """Replay a simulated run (:class:`somabot.sim.run.RunResult`) in an embedded 3D
-    viewer (meshcat's self-contained page, at a frame rate that keeps the saved notebook
-    small); skipped under nbgrader."""
+    viewer: meshcat's self-contained page, framed on the parts' motion, at a speed that
+    plays it in a minute or less (:func:`replay_speed`) with the robot's time shown, and
+    at a frame rate that keeps the saved notebook small. ``marks`` labels places on the
+    table (``{"A": (x, y)}``, mm). Skipped under nbgrader."""
     import contextlib
     from html import escape
 
@@ -52,16 +67,22 @@ def show_run(result, *, height: int = 420) -> None:
         return
     from somabot.viz.scene3d import static_html
 
+    speed = replay_speed(result.sim_seconds)
     with contextlib.redirect_stderr(io.StringIO()):  # meshcat announces its server URL
-        page = static_html(result, fps=replay_fps(result.sim_seconds))
+        page = static_html(result, fps=replay_fps(result.sim_seconds), speed=speed,
+                           marks=marks)
     frame = (f'<iframe srcdoc="{escape(page)}" style="width:100%;height:{height}px;'
              'border:1px solid #ccc"></iframe>')
-    display({"text/html": frame, "text/plain": "[3D replay of the run]"}, raw=True)
+    note = f", played {speed}x as fast" if speed > 1 else ""
+    display({"text/html": frame,
+             "text/plain": f"[3D replay of the run: {result.sim_seconds:.0f} s of robot time"
+                           f"{note}]"}, raw=True)
 
 
 class LiveProgress:
     """A simulation's progress in a notebook: one output line that updates itself (part
-    k of n and step, simulated seconds, time left), at most twice a second. Pass it as
+    k of n and the whole step, simulated seconds, time left), at most twice a second,
+    and at the end how long it took. Pass it as
     ``simulate(plan, progress=LiveProgress(plan.sequence))``; it shows nothing while
     nbgrader runs."""
 
@@ -74,15 +95,49 @@ class LiveProgress:
 
     def __call__(self, t: float, total: float, step: str | None) -> None:
         now = time.perf_counter()
-        if grading_mode() or now - self.shown < self.every:
+        if grading_mode() or (now - self.shown < self.every and t < total):
             return
         from IPython.display import display
 
         from somabot.pipeline.execute import progress_text
 
         self.shown = now
-        text = {"text/plain": progress_text(self.sequence, t, total, step, now - self.t0)}
+        text = {"text/plain": progress_text(self.sequence, t, total, step, now - self.t0,
+                                            width=None)}
         if self.handle is None:
             self.handle = display(text, raw=True, display_id=True)
         else:
             self.handle.update(text, raw=True)
+
+
+class using_answer:  # noqa: N801 - used as a statement: ``with using_answer("x"):``
+    """``with using_answer("my_plan"): ...`` in a lesson cell that uses a student's
+    answer: if the answer is not there yet, or the cell's code fails on it, the cell
+    says so in one line and ends normally, so that *Run All* goes on to the end (an
+    error in a cell without nbgrader's ``raises-exception`` tag would stop it). Any
+    exception of the block is reported, named, never its traceback; ``KeyboardInterrupt``
+    and ``SystemExit`` are not caught."""
+
+    def __init__(self, *names: str, exercise: str | None = None) -> None:
+        self.names = names
+        self.exercise = exercise
+
+    def __enter__(self) -> using_answer:
+        return self
+
+    def __exit__(self, kind, exc, tb) -> bool:
+        if exc is None or not isinstance(exc, Exception):
+            return False
+        yours = " and ".join(self.names)
+        where = f" ({self.exercise})" if self.exercise else ""
+        if isinstance(exc, NameError) and getattr(exc, "name", None) in self.names:
+            print(f"{exc.name} is not defined yet: answer the exercise{where} and run its "
+                  "cell, then this one")
+        elif isinstance(exc, NameError):
+            print(f"{getattr(exc, 'name', None) or exc} is not defined yet: run the cells "
+                  "above this one first")
+        else:
+            text = " ".join(str(exc).split()) or "(no message)"
+            print(f"\u2717 this cell uses your {yours}{where} and stopped: "
+                  f"{type(exc).__name__}: {text}")
+        return True

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 from somabot.errors import SomabotError
 from somabot.grading.core import Question, Verdict, question, wrong
+from somabot.grading.runner import CALL_WALL_FACTOR
 from somabot.grading.sandbox import Limits, Outcome, Sandbox
 
 #: The longest message a verdict carries into the notebook.
@@ -212,6 +213,8 @@ class Referee:
         for e in events:
             if "case" in e and e["case"] < n:
                 results[e["case"]] = {k: v for k, v in e.items() if k not in ("case", "cpu")}
+                if e.get("limit") == "time":
+                    results[e["case"]] = {"limit": "time", "text": self._call_time(e)}
         started = [e["start"] for e in events if "start" in e]
         done = {e["case"] for e in events if "case" in e}
         if started and started[-1] not in done and started[-1] < n:
@@ -221,6 +224,17 @@ class Referee:
             if r.get("limit") in _LIMIT_TEXT and "text" not in r:
                 r["text"] = _LIMIT_TEXT[r["limit"]](limits)
         return results
+
+    def _call_time(self, e: dict) -> str:
+        """Which of a call's two time limits it hit: its CPU time, or the wall-clock
+        backstop of a call that waits (the runner says which; ``cpu`` is what it used)."""
+        limits = self.sandbox.limits
+        if str(e.get("raised", "")).endswith("wall"):
+            return (f"was still running after {CALL_WALL_FACTOR * limits.call_seconds:g} s "
+                    f"on the clock, having used {e.get('cpu', 0):.1f} s of CPU: it waits "
+                    "(sleep, input, a lock) instead of computing")
+        return (f"used more than the {limits.call_seconds:g} s of CPU time a call may take "
+                "(a loaded grader does not shorten it)")
 
     def _unfinished(self, outcome: Outcome, cells: list[dict]) -> str:
         """Why the answer cells did not get as far as the answer."""
@@ -326,8 +340,7 @@ def out_of_order(events: list[dict], labels: list[str], kind: str, n: int,
 
 
 _LIMIT_TEXT = {
-    "time": lambda lim: (f"did not finish within the {lim.call_seconds:g} s a call may take "
-                         f"({lim.cell_seconds:g} s for a cell)"),
+    "time": lambda lim: f"did not finish within the {lim.cell_seconds:g} s an answer cell may take",
     "memory": lambda lim: f"ran out of memory (the sandbox allows {lim.memory_mb} MB)",
     "processes": lambda lim: ("tried to start more processes or threads than the sandbox "
                               f"allows ({lim.processes})"),
@@ -337,9 +350,23 @@ _LIMIT_TEXT = {
 }
 
 
+def describe_limits(limits: Limits) -> str:
+    """The limits grading applies, as each notebook states them (a test checks)."""
+    from somabot.grading.plain import MAX_DEPTH, MAX_ITEMS, MAX_TEXT
+
+    return (f"a call of a graded function may use {limits.call_seconds:g} s of CPU time "
+            f"(and {CALL_WALL_FACTOR * limits.call_seconds:g} s on the clock), an answer cell "
+            f"{limits.cell_seconds:g} s; a question's answer cells and calls together "
+            f"{limits.cpu_seconds:g} s of CPU time and {limits.wall_seconds:g} s in all; "
+            f"{limits.memory_mb} MB of memory per process, {limits.processes} processes or "
+            "threads, no network, no file written; an answer (a value, or what one call "
+            f"returns) holds at most {MAX_ITEMS} items and {MAX_TEXT} characters of text, "
+            f"nested at most {MAX_DEPTH} deep")
+
+
 def test_cells(nb) -> list[int]:
     return [k for k, cell in enumerate(nb.cells) if is_test_cell(cell)]
 
 
 __all__ = ["MAX_MESSAGE", "Graded", "Limits", "Referee", "RefereeError", "answer_cells",
-           "checks_in", "is_test_cell", "out_of_order", "test_cells"]
+           "checks_in", "describe_limits", "is_test_cell", "out_of_order", "test_cells"]

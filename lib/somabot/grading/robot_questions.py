@@ -69,9 +69,13 @@ def _check_forward(got, joints) -> str | None:
             f"{shown(expected, 2)} ({err:.2f} mm off){hint}")
 
 
+#: The self-check's joints: the home pose, the arm straight up, and two with the base
+#: turned (one past 90 degrees, one negative) and every joint bent, the pitch upwards.
+FORWARD_VISIBLE = (_JOINTS[0], _JOINTS[1], [40, 30, 50, -20, 15], [-135, 110, -40, 60, 0])
+
 function_question(
     "robot.forward", "Forward kinematics", _check_forward, lambda c: f"joints {c}",
-    visible=lambda: [list(j) for j in _JOINTS[:2]],
+    visible=lambda: [list(j) for j in FORWARD_VISIBLE],
     hidden=lambda rng: [list(j) for j in _JOINTS[2:4]] + [_random_joints(rng) for _ in range(6)],
     uses=ARM)
 
@@ -125,9 +129,15 @@ def _check_inverse(got, target) -> str | None:
     return None
 
 
+#: The self-check's poses: two on the table from above, one with the hand horizontal to
+#: the left, one down at an angle, and one high above the pedestal that only the elbow
+#: down reaches within the joint limits.
+INVERSE_VISIBLE = (_TARGETS[0], _TARGETS[1], [340, 80, 100, 0, 45], [250, -180, 40, -60, -30],
+                   [340, 100, 480, 110, 20])
+
 function_question(
     "robot.inverse", "Inverse kinematics", _check_inverse, lambda c: f"the pose {c}",
-    visible=lambda: [list(t) for t in _TARGETS[:2]],
+    visible=lambda: [list(t) for t in INVERSE_VISIBLE],
     hidden=lambda rng: [list(t) for t in _TARGETS[2:]] + [_random_target(rng) for _ in range(4)],
     arguments="*",
     uses=ARM)

@@ -48,8 +48,12 @@ def _turned(s, turns: str, matrices=_TURNS) -> list[list[int]]:
 # --- arrows and T products ---------------------------------------------------------
 
 def _arrow_visible() -> list[dict]:
+    """Each axis alone, no turn, and sequences whose order matters, from Fig. 2's arrow
+    and from another orientation."""
     s0 = _mat(S0)
-    return [{"S": s0, "turns": "x"}, {"S": s0, "turns": "z"}, {"S": s0, "turns": "zx"}]
+    return [{"S": s0, "turns": "x"}, {"S": s0, "turns": "y"}, {"S": s0, "turns": "z"},
+            {"S": s0, "turns": ""}, {"S": s0, "turns": "zx"},
+            {"S": _mat(orientation(5).arrow), "turns": "yzy"}]
 
 
 def _arrow_hidden(rng: random.Random) -> list[dict]:
@@ -137,9 +141,13 @@ def _code_hidden(rng: random.Random) -> list[str]:
     return codes
 
 
+#: A roll alone, a pitch alone, a pitch and a roll together (the order tells), each grasp,
+#: a roll the other way round and a half roll about the horizontal gripper's axis.
+CODE_VISIBLE = ("ZZ1", "ZX0", "YX1", "XZ-", "XX2")
+
 function_question(
     "rotation.code_rotation", "Rotation of a code", _check_code, lambda c: f"code {c}",
-    visible=lambda: ["ZZ1", "ZX0"],
+    visible=lambda: list(CODE_VISIBLE),
     hidden=_code_hidden,
     uses=Uses((_NUMPY, "from somabot.rotation import gripper"),
               {"somabot.rotation.gripper": ("GRASPS", "AXES", "ROLLS", "quarter_turn")}))
@@ -169,8 +177,12 @@ def _orientation_matrices() -> list[list[list[int]]]:
 
 
 def _table_visible() -> list[dict]:
-    return [{"codes": _rotations(), "orientations": _orientation_matrices(),
-             "label": "the paper's numbering"}]
+    rots = _rotations()
+    few = {c: rots[c] for c in ("ZZ1", "YX-", "XZ2")}
+    return [{"codes": rots, "orientations": _orientation_matrices(),
+             "label": "the paper's numbering"},
+            {"codes": few, "orientations": _orientation_matrices()[::-1],
+             "label": "the orientations numbered backwards and only the codes ZZ1 YX- XZ2"}]
 
 
 def _table_hidden(rng: random.Random) -> list[dict]:
@@ -251,9 +263,35 @@ def _reduced_table(rng: random.Random) -> tuple[list[list[str]], str]:
             return t, " ".join(keep)
 
 
+#: The codes of the visible cases' table with fewer codes: routes of three steps, ties.
+FEWER_CODES = ("ZZ-", "YX1", "XZ1", "XX2")
+
+
+def _fewer_codes_table() -> list[list[str]]:
+    rots = _rotations()
+    return reference_table({c: rots[c] for c in FEWER_CODES}, _orientation_matrices())
+
+
+def _fewer(a: int, b: int) -> dict:
+    return {"table": _fewer_codes_table(), "from": a, "to": b,
+            "label": f"Table 1 with only the codes {' '.join(FEWER_CODES)}"}
+
+
 def _route_visible() -> list[dict]:
+    """Two steps (six routes), one step, no step, routes into the first and the last
+    orientation, and three steps on a table with fewer codes."""
     t = table1.table()
-    return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 1, "to": 2}]
+    return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 1, "to": 2},
+            {"table": t, "from": 5, "to": 5}, {"table": t, "from": 17, "to": 1},
+            {"table": t, "from": 3, "to": 24}, _fewer(1, 9)]
+
+
+def _best_visible() -> list[dict]:
+    """The paper's route, no step, and on the table with fewer codes a cheapest route
+    and two ties (the smaller sequence wins)."""
+    t = table1.table()
+    return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 7, "to": 7},
+            _fewer(1, 15), _fewer(1, 12), _fewer(1, 9)]
 
 
 def _route_hidden(rng: random.Random) -> list[dict]:
@@ -340,9 +378,13 @@ def _cost_hidden(rng: random.Random) -> list[list[str]]:
     return [[]] + [[rng.choice(codes) for _ in range(rng.randint(1, 3))] for _ in range(9)]
 
 
+#: The paper's route, a roll alone, no code, a horizontal pick with a pitch and a half
+#: roll, a horizontal pick and place without a pitch, a horizontal place alone.
+COST_VISIBLE = (("YX1", "ZZ-"), ("ZZ1",), (), ("XZ2",), ("XX2",), ("ZX0", "ZZ2"))
+
 function_question(
     "rotation.route_cost", "Cost of a route", _check_cost, lambda c: f"the codes {c}",
-    visible=lambda: [["YX1", "ZZ-"], ["ZZ1"]],
+    visible=lambda: [list(c) for c in COST_VISIBLE],
     hidden=_cost_hidden,
     uses=Uses((_NUMPY,)))
 
@@ -381,7 +423,7 @@ def _check_best(got, case) -> str | None:
 
 function_question(
     "rotation.best_route", "Best route", _check_best, _route_case,
-    visible=lambda: _route_visible()[:1],
+    visible=_best_visible,
     hidden=_route_hidden,
     arguments=("table", "from", "to"),
     uses=Uses((_NUMPY,)))
@@ -420,7 +462,7 @@ def _judge_program(answer, cases) -> Verdict:
     if end.orientation != PROGRAM_TO:
         return wrong(f"the cube ended in orientation {end.orientation} "
                      f"({orient(end.orientation).describe()}), expected {PROGRAM_TO} "
-                     f"({orient(PROGRAM_TO).describe()})")
+                     f"({orient(PROGRAM_TO).describe()}); {_which_step(run)}")
     angle = float(end.residual_deg)
     if angle > ANGLE_TOLERANCE_DEG or err > POSITION_TOLERANCE_MM:
         return wrong(f"the cube is in orientation {PROGRAM_TO} but {angle:.1f} deg and "
@@ -428,6 +470,42 @@ def _judge_program(answer, cases) -> Verdict:
                      f"{ANGLE_TOLERANCE_DEG:g} deg, {POSITION_TOLERANCE_MM:g} mm)")
     return right(f"the simulated robot turned the cube from {PROGRAM_FROM} to {PROGRAM_TO} "
                  f"({err:.1f} mm from the centre)")
+
+
+#: The paper's route from 1 to 17, step by step.
+PROGRAM_ROUTE = ("YX1", "ZZ-")
+
+
+def _which_step(run) -> str:
+    """Which of the program's steps (a release of the cube each) left the cube in an
+    orientation the paper's route does not pass, and what that step should have done."""
+    from somabot.rotation.orientations import orientation as orient
+    from somabot.sim.run import part_pose
+
+    log = run.log
+    b = log.bodies.index("cube")
+    after = []
+    for e in run.events:
+        if e.kind == "release" and e.part == "cube":
+            k = min(int(np.searchsorted(log.times, e.time + 0.5)), len(log.times) - 1)
+            after.append((e.line, part_pose("cube", log.positions[k, b],
+                                            log.quaternions[k, b]).orientation))
+    here = PROGRAM_FROM
+    for n, code in enumerate(PROGRAM_ROUTE):
+        want = table1.apply(here, code)
+        step = ("first", "second")[n]
+        if n >= len(after):
+            return (f"your program releases the cube {len(after)} time(s); the route is "
+                    f"{len(PROGRAM_ROUTE)} steps, {' then '.join(PROGRAM_ROUTE)}, each a "
+                    "grasp, a turn and a release")
+        line, got = after[n]
+        if got != want:
+            return (f"your {step} step (released at line {line}) left the cube in "
+                    f"orientation {got} ({orient(got).describe()}); {code} turns {here} "
+                    f"into {want} ({orient(want).describe()}): check that step's pick roll "
+                    f"and place roll")
+        here = want
+    return f"the two steps are right, but the cube was released {len(after)} times"
 
 
 register(Question("rotation.program", "Programming a rotation", _judge_program,

@@ -19,12 +19,38 @@ import time
 
 
 class TimeLimit(BaseException):
-    """A cell or a call ran past its wall-clock budget (BaseException: ``except
-    Exception`` in the student's code does not swallow it)."""
+    """A cell or a call ran past its budget (BaseException: ``except Exception`` in the
+    student's code does not swallow it). ``clock``: ``"cpu"`` (a call's CPU time, which
+    a loaded grader does not shorten) or ``"wall"`` (a cell's time, or the wall-clock
+    backstop of a call that waits rather than computes)."""
+
+    def __init__(self, clock: str) -> None:
+        super().__init__(clock)
+        self.clock = clock
 
 
 def _on_alarm(signum, frame):
-    raise TimeLimit
+    raise TimeLimit("wall")
+
+
+def _on_cpu(signum, frame):
+    raise TimeLimit("cpu")
+
+
+#: A call may take ``call_seconds`` of CPU time, and this many times as long on the wall
+#: clock (a call that sleeps or waits uses no CPU; the sandbox's own wall time bounds
+#: the whole run too).
+CALL_WALL_FACTOR = 3
+
+
+def _start_call_timers(seconds: float) -> None:
+    signal.setitimer(signal.ITIMER_PROF, seconds)
+    signal.setitimer(signal.ITIMER_REAL, CALL_WALL_FACTOR * seconds)
+
+
+def _stop_call_timers() -> None:
+    signal.setitimer(signal.ITIMER_PROF, 0)
+    signal.setitimer(signal.ITIMER_REAL, 0)
 
 
 def set_limits(limits: dict) -> None:
@@ -74,7 +100,7 @@ def _text(value: object, limit: int) -> str:
 def _errors(exc: BaseException, limit: int) -> dict:
     """A student's exception as data, naming the limit it stands for."""
     if isinstance(exc, TimeLimit):
-        return {"limit": "time"}
+        return {"limit": "time", "raised": f"TimeLimit: {exc.clock}"}
     if isinstance(exc, MemoryError):
         return {"limit": "memory"}
     text = _text(f"{type(exc).__name__}: {_text(exc, limit)}", limit)
@@ -136,6 +162,7 @@ def main() -> None:
 
     sys.meta_path.insert(0, _Absent(set(request["absent"]), request["allowance"]))
     signal.signal(signal.SIGALRM, _on_alarm)
+    signal.signal(signal.SIGPROF, _on_cpu)
     # What the student's code prints is not the grader's channel.
     devnull = open(os.devnull, "w")  # noqa: SIM115 - lives as long as the process
     sys.stdout = sys.stderr = devnull
@@ -185,16 +212,16 @@ def main() -> None:
         else:
             args = [case[a] for a in arguments]
         began = time.process_time()
-        signal.setitimer(signal.ITIMER_REAL, budget["call_seconds"])
+        _start_call_timers(budget["call_seconds"])
         try:
             value = answer(*args)
-            signal.setitimer(signal.ITIMER_REAL, 0)
+            _stop_call_timers()
             try:
                 out = {"value": to_plain(value, where="the value your function returned")}
             except AnswerTypeError as exc:
                 out = {"answer_type": _text(exc, MAX_SHORT)}
         except BaseException as exc:  # noqa: BLE001 - the student's function, reported
-            signal.setitimer(signal.ITIMER_REAL, 0)
+            _stop_call_timers()
             out = _errors(exc, MAX_SHORT)
         emit({"case": k, "cpu": round(time.process_time() - began, 4), **out})
     emit({"done": True})

@@ -10,6 +10,7 @@ when the answer uses something the question does not make available when graded.
 
 from __future__ import annotations
 
+import ast
 import dis
 import json
 import sys
@@ -24,14 +25,32 @@ from somabot.grading.views import MASKED_STDLIB, Uses
 GUARDED = ("somabot", "networkx", *MASKED_STDLIB)
 
 
+#: The widest line of a self-check's message: ``nbgrader validate`` indents each line of
+#: a failed cell's output by 4 and cuts it at 87 columns (its ``Validator.width`` of 90).
+WIDTH = 80
+
+
 class GradingError(AssertionError):
-    """A self-check failed; the message says what is wrong and what was expected."""
+    """A self-check failed; the message says what is wrong and what was expected.
+
+    In a notebook it shows as its message alone: IPython asks an exception for
+    ``_render_traceback_`` before it formats the frames (``__tracebackhide__`` is only
+    read by IPython's debugger and pytest), so the student sees the ✗ lines and no
+    library code, in JupyterLab and in ``nbgrader validate`` alike."""
+
+    def _render_traceback_(self) -> list[str]:
+        return str(self).splitlines()
+
+
+def message_lines(title: str, message: str, mark: str = "\u2717") -> str:
+    """``✗ title: message`` in lines of at most :data:`WIDTH` columns, whole words."""
+    return textwrap.fill(f"{mark} {title}: {message}", WIDTH, subsequent_indent="  ",
+                         break_on_hyphens=False)
 
 
 def check(qid: str, name: str) -> None:
     """Self-check the answer called ``name`` (a function or a value defined in the
     notebook) against question ``qid``'s visible cases."""
-    __tracebackhide__ = True  # IPython: show the message, not this frame
     q = question(qid)
     if type(name) is not str:
         raise TypeError("check(question, name): give the answer's name as a string, "
@@ -42,18 +61,24 @@ def check(qid: str, name: str) -> None:
         verdict = wrong(f"{name} is not defined yet: run the answer cell that defines it "
                         "(fill it in first), then this cell")
     else:
-        verdict = judge_in_kernel(q, namespace[name])
+        verdict = judge_in_kernel(q, namespace[name], source=defining_source(name),
+                                  namespace=namespace)
     if not verdict.ok:
-        # Lines short enough that `nbgrader validate` (90 columns) shows them whole.
-        text = textwrap.fill(f"\u2717 {q.title}: {verdict.message}", 72,
-                             subsequent_indent="  ")
-        raise GradingError(text) from None
-    print(f"\u2713 {q.title}: {verdict.message}")
+        raise GradingError(message_lines(q.title, verdict.message)) from None
+    print(message_lines(q.title, verdict.message, "\u2713"))
 
 
-def judge_in_kernel(q: Question, answer: object) -> Verdict:
-    """The verdict on the visible cases, computed here (a self-check only)."""
+def judge_in_kernel(q: Question, answer: object, *, source: str | None = None,
+                    namespace: dict | None = None) -> Verdict:
+    """The verdict on the visible cases, computed here (a self-check only). ``source``:
+    the cell that made a value answer, checked for names grading will not have (with
+    ``namespace``, the names it ran with)."""
     if not q.is_function:
+        missing = unavailable_in_source(source, namespace or {}, q.uses) if source else set()
+        if missing:
+            return wrong(f"your answer is made with {', '.join(sorted(missing))}, which is "
+                         "not available when this exercise is graded; it may use "
+                         f"{q.uses.describe()}")
         try:
             return q.judge(to_plain(answer), [])
         except AnswerTypeError as exc:
@@ -78,39 +103,83 @@ def judge_in_kernel(q: Question, answer: object) -> Verdict:
     return q.judge(outputs, cases)
 
 
+def defining_source(name: str) -> str | None:
+    """The source of the last cell run in this IPython kernel that assigns ``name`` at
+    its top level (``None`` outside IPython, or if no cell did)."""
+    shell = getattr(sys.modules.get("IPython"), "get_ipython", lambda: None)()
+    history = getattr(getattr(shell, "history_manager", None), "input_hist_raw", None)
+    for source in reversed(history or []):
+        if type(source) is str and name in source and name in _assigned(source):
+            return source
+    return None
+
+
+def _assigned(source: str) -> set[str]:
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return set()
+    names = set()
+    for node in tree.body:
+        targets = (node.targets if isinstance(node, ast.Assign) else
+                   [node.target] if isinstance(node, (ast.AnnAssign, ast.AugAssign)) else [])
+        for t in targets:
+            names |= {n.id for n in ast.walk(t) if isinstance(n, ast.Name)}
+    return names
+
+
+def unavailable_in_source(source: str, namespace: dict, uses: Uses) -> set[str]:
+    """Library names a cell's code reaches that ``uses`` does not show (as
+    :func:`unavailable` for a function: the cell's own code, and the notebook functions
+    it calls)."""
+    try:
+        code = compile(source, "<answer cell>", "exec")
+    except SyntaxError:
+        return set()
+    return _reached([code], namespace, "__main__", uses)
+
+
 def unavailable(func: object, uses: Uses) -> set[str]:
     """Library names the function (and the notebook functions it calls) reaches through
     its globals that ``uses`` does not show: ``gripper.code_rotation``, ``nx``."""
+    if not isinstance(func, types.FunctionType):
+        return set()
+    return _reached([func.__code__], func.__globals__, func.__module__, uses)
+
+
+def _reached(codes: list[types.CodeType], scope: dict, module: str, uses: Uses) -> set[str]:
     shown = dict(uses.library)
     found: set[str] = set()
     seen: set[int] = set()
 
-    def visit(f) -> None:
-        if id(f) in seen or not isinstance(f, types.FunctionType):
-            return
-        seen.add(id(f))
-        scope = f.__globals__
-        for code in _codes(f.__code__):
-            instructions = list(dis.get_instructions(code))
-            for k, ins in enumerate(instructions):
-                if ins.opname != "LOAD_GLOBAL" or ins.argval not in scope:
-                    continue
-                value = scope[ins.argval]
-                nxt = instructions[k + 1] if k + 1 < len(instructions) else None
-                attr = nxt.argval if nxt and nxt.opname in ("LOAD_ATTR", "LOAD_METHOD") else None
-                where = _guarded_module(value)
-                if isinstance(value, types.ModuleType) and where:
-                    if where not in shown:
-                        found.add(ins.argval)
-                    elif attr and hasattr(value, attr) and attr not in shown[where]:
-                        found.add(f"{ins.argval}.{attr}")
-                elif where and where not in shown or (
-                        where and getattr(value, "__name__", None) not in shown[where]):
-                    found.add(ins.argval)
-                elif getattr(value, "__module__", None) == f.__module__:
-                    visit(value)  # a helper of the student's
+    def scan(code_objects, scope, module) -> None:
+        for code in code_objects:
+            for inner in _codes(code):
+                instructions = list(dis.get_instructions(inner))
+                for k, ins in enumerate(instructions):
+                    if ins.opname not in ("LOAD_GLOBAL", "LOAD_NAME") or ins.argval not in scope:
+                        continue
+                    nxt = instructions[k + 1] if k + 1 < len(instructions) else None
+                    attr = (nxt.argval if nxt and nxt.opname in ("LOAD_ATTR", "LOAD_METHOD")
+                            else None)
+                    judge(ins.argval, scope[ins.argval], attr, module)
 
-    visit(func)
+    def judge(name, value, attr, module) -> None:
+        where = _guarded_module(value)
+        if isinstance(value, types.ModuleType) and where:
+            if where not in shown:
+                found.add(name)
+            elif attr and hasattr(value, attr) and attr not in shown[where]:
+                found.add(f"{name}.{attr}")
+        elif where and where not in shown or (
+                where and getattr(value, "__name__", None) not in shown[where]):
+            found.add(name)
+        elif (isinstance(value, types.FunctionType) and id(value) not in seen
+              and getattr(value, "__module__", None) == module):
+            seen.add(id(value))  # a helper of the student's
+            scan([value.__code__], value.__globals__, module)
+
+    scan(codes, scope, module)
     return found
 
 

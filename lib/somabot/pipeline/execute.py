@@ -174,18 +174,24 @@ def step_at(lines: list[str], line: int) -> str | None:
 
 
 def progress_text(sequence, t: float, total: float, step: str | None,
-                  wall: float) -> str:
-    """One line of a simulation's progress: which part (k of n) and step, simulated
-    seconds so far and in all, and the wall time left at the pace so far (``wall``:
-    seconds of computing so far). For the progress callbacks of :func:`simulate`."""
+                  wall: float, *, width: int | None = 48) -> str:
+    """One line of a simulation's progress: which part (k of n) and step (cut to
+    ``width`` characters for a terminal's line; ``None``: whole), simulated seconds so
+    far and in all, and the wall time left at the pace so far (``wall``: seconds of
+    computing so far); at the end, how long it took. For the progress callbacks of
+    :func:`simulate`."""
+    if t >= total > 0:
+        return f"done | {total:.0f} s simulated in {wall:.0f} s of computing"
     order = {p: k for k, p in enumerate(sequence, start=1)}
     part = ""
     if step and step.startswith("part "):
         name = step[5:].split(" ", 1)[0].rstrip(":")
         what = step.split(": ", 1)[1] if ": " in step else ""
         part = f"part {name} ({order.get(name, '?')} of {len(order)})"
-        part += f": {what[:48]}" if what else ""
-    eta = f", about {wall * (total - t) / t:.0f} s left" if t > 0 else ""
+        part += f": {what[:width] if width else what}" if what else ""
+    left = wall * (total - t) / t if t > 0 else 0.0
+    eta = (f", about {left:.0f} s left" if left >= 1 else ", under 1 s left"
+           ) if t > 0 else ""
     return f"{part or 'starting'} | {t:.0f} of {total:.0f} s simulated{eta}"
 
 

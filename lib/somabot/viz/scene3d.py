@@ -82,9 +82,9 @@ def build(vis, m: mujoco.MjModel) -> None:
         node.set_transform(_transform(m.geom_pos[g], m.geom_quat[g]) @ fix)
 
 
-def animate(vis, result, *, fps: int = 25) -> None:
-    """Set the viewer's animation from the run's pose log (one keyframe per log sample,
-    played back in real time)."""
+def animate(vis, result, *, fps: int = 25, speed: float = 1.0) -> None:
+    """Set the viewer's animation from the run's pose log (one keyframe per log sample
+    or per frame), played back ``speed`` times as fast as the robot moved."""
     from meshcat.animation import Animation
 
     log = result.log
@@ -92,9 +92,9 @@ def animate(vis, result, *, fps: int = 25) -> None:
         raise SimulationError("the run recorded no poses")
     anim = Animation(default_framerate=fps)
     t0 = float(log.times[0])
-    step = max(1, int(round(1.0 / fps / max(np.diff(log.times).mean(), 1e-9))))
+    step = max(1, int(round(speed / fps / max(np.diff(log.times).mean(), 1e-9))))
     for k in range(0, len(log.times), step):
-        frame = int(round((float(log.times[k]) - t0) * fps))
+        frame = int(round((float(log.times[k]) - t0) * fps / speed))
         with anim.at_frame(vis, frame) as f:
             for b, name in enumerate(log.bodies):
                 f[ROOT][name].set_transform(
@@ -130,16 +130,64 @@ def frame_camera(vis, target=(0.25, 0.0, 0.15), offset=(0.45, -0.5, 0.3)) -> Non
     vis["/Axes"].set_property("visible", False)
 
 
-def show(result, vis=None, *, fps: int = 25, target=None, offset=None):
+def work_frame(result, marks: dict | None = None) -> tuple[tuple, tuple]:
+    """``(target, offset)`` (world m) of a camera that frames the work: every place the
+    run's parts were during the run, and the marked places, seen from the front left and
+    above, as close as shows them all (orbiting and zooming then turn about the work,
+    not the robot's base)."""
+    log = result.log
+    rows = [log.bodies.index(p) for p in result.initial if p in log.bodies]
+    points = [log.positions[:, b] / 1000 for b in rows]
+    points += [np.array([[x / 1000, y / 1000, 0.0]]) for x, y in (marks or {}).values()]
+    if not points:
+        return (0.25, 0.0, 0.15), (0.45, -0.5, 0.3)
+    cloud = np.concatenate(points)
+    lo, hi = cloud.min(axis=0), cloud.max(axis=0)
+    centre = (lo + hi) / 2
+    size = max(float(np.linalg.norm(hi - lo)), 0.15)  # a part that stays: its surroundings
+    direction = np.array([0.55, -0.65, 0.52])
+    offset = direction / np.linalg.norm(direction) * (0.9 * size + 0.08)
+    return tuple(float(v) for v in centre), tuple(float(v) for v in offset)
+
+
+def mark_places(vis, marks: dict) -> None:
+    """A labelled square on the table at each marked place (``{"A": (x, y)}``, mm)."""
+    import meshcat.geometry as mg
+
+    for name, (x, y) in marks.items():
+        node = vis[ROOT]["marks"][str(name)]
+        node["square"].set_object(mg.Box([0.034, 0.034, 0.0008]),
+                                  mg.MeshLambertMaterial(color=0xF2C14E))
+        node["square"].set_transform(_translation(x / 1000, y / 1000, 0.0004))
+        label = mg.MeshBasicMaterial(map=mg.GenericTexture({
+            "type": "_text", "text": str(name), "font_size": 180, "font_face": "sans-serif"}),
+            transparent=True)
+        node["label"].set_object(mg.Box([0.04, 0.04, 0.0002]), label)
+        node["label"].set_transform(_translation(x / 1000, y / 1000 - 0.04, 0.001))
+
+
+def _translation(x: float, y: float, z: float) -> np.ndarray:
+    t = np.eye(4)
+    t[:3, 3] = (x, y, z)
+    return t
+
+
+def show(result, vis=None, *, fps: int = 25, target=None, offset=None, speed: float = 1.0,
+         marks: dict | None = None):
     """Show a recorded run in a meshcat viewer and return the viewer. ``target`` and
-    ``offset`` (world m) aim the camera as :func:`frame_camera` does (default: the
-    whole work cell)."""
+    ``offset`` (world m) aim the camera as :func:`frame_camera` does (default: framed on
+    the work, :func:`work_frame`); ``speed``: playback as many times as fast as real
+    time; ``marks``: places to label on the table (``{"A": (x, y)}``, mm)."""
     vis = vis or viewer()
     vis[ROOT].delete()
+    if target is None and offset is None:
+        target, offset = work_frame(result, marks)
     frame_camera(vis, *(() if target is None else (target,)),
                  **({} if offset is None else {"offset": offset}))
     build(vis, result.model)
-    animate(vis, result, fps=fps)
+    if marks:
+        mark_places(vis, marks)
+    animate(vis, result, fps=fps, speed=speed)
     return vis
 
 
@@ -167,8 +215,32 @@ def _marked(page: str) -> str:
     return f"{REPLAY_MARKER}\n{page}"
 
 
-def static_html(result, *, fps: int = 25, target=None, offset=None) -> str:
-    """A self-contained HTML page replaying the run (starts and stops a meshcat server).
+#: The robot time shown over a replay: meshcat's animator counts playback seconds
+#: (``viewer.animator.time``); times the speed, that is the robot's time.
+_CLOCK = """
+<div id="somabot-clock" style="position:fixed;left:8px;bottom:8px;z-index:10;
+ font:14px sans-serif;background:rgba(255,255,255,.85);padding:2px 6px;
+ border-radius:3px"></div>
+<script>
+(function () {
+  var speed = %(speed)r, total = %(total)r;
+  var clock = document.getElementById("somabot-clock");
+  function tick() {
+    var t = (window.viewer && viewer.animator) ? viewer.animator.time * speed : 0;
+    clock.textContent = "robot time " + Math.min(t, total).toFixed(1) + " s of " +
+      total.toFixed(1) + " s" + (speed > 1 ? "  (played " + speed + "\u00d7 as fast)" : "");
+  }
+  setInterval(tick, 100);
+  tick();
+})();
+</script>
+"""
+
+
+def static_html(result, *, fps: int = 25, target=None, offset=None, speed: float = 1.0,
+                marks: dict | None = None) -> str:
+    """A self-contained HTML page replaying the run (starts and stops a meshcat server),
+    with the robot's time shown in a corner.
 
     The server lives only while the page is made, so the URL meshcat announces is dead
     once this returns: it is kept out of stdout and stderr alike."""
@@ -176,10 +248,16 @@ def static_html(result, *, fps: int = 25, target=None, offset=None) -> str:
     with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
         vis = viewer()
         try:
-            show(result, vis, fps=fps, target=target, offset=offset)
-            return _marked(vis.static_html())
+            show(result, vis, fps=fps, target=target, offset=offset, speed=speed,
+                 marks=marks)
+            page = vis.static_html()
         finally:
             close(vis)
+    total = float(result.log.times[-1] - result.log.times[0])
+    clock = _CLOCK % {"speed": float(speed), "total": round(total, 3)}
+    end = page.rfind("</body>")
+    page = page[:end] + clock + page[end:] if end >= 0 else page + clock
+    return _marked(page)
 
 
 def iframe(result, *, height: int = 420, fps: int = 25) -> str:
