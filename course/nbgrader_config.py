@@ -20,7 +20,11 @@ from nbgrader.preprocessors import (
     SaveAutoGrades,
 )
 
-from somabot.grading.nbgrader_referee import DropForeignMetadata, SandboxReferee
+from somabot.grading.nbgrader_referee import (
+    DropForeignMetadata,
+    KeepCopiedAnswers,
+    SandboxReferee,
+)
 
 c = get_config()  # noqa: F821 - provided by traitlets when nbgrader loads this file
 
@@ -34,11 +38,13 @@ c.CourseDirectory.release_directory = "../exercises"
 # many seconds; simulation cells run a MuJoCo program.
 c.Execute.timeout = 120
 
-# Before grading, nbgrader restores the instructor's cells; cells whose nbgrader metadata
-# the student made (a pasted test cell, an old schema) become plain cells instead of
-# stopping the grading of the whole class.
+# Before grading, nbgrader restores the instructor's cells; a copied, split or
+# student-made answer cell stays an answer cell the referee runs in its place; cells
+# whose nbgrader metadata the student made (a pasted test cell, an old schema) become
+# plain cells instead of stopping the grading of the whole class.
 c.Autograde.sanitize_preprocessors = [
     ClearOutput,
+    KeepCopiedAnswers,
     DeduplicateIds,
     DropForeignMetadata,
     OverwriteKernelspec,

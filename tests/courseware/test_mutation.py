@@ -12,10 +12,9 @@ the README gives.
 
 from __future__ import annotations
 
+import mutants as mt
 import pytest
 from helpers import present_assignments
-
-import mutants as mt
 
 #: The hidden cases' seeds every mutant that passes its self-check is graded on.
 SEEDS = (1, 2, 3)

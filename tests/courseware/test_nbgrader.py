@@ -174,6 +174,68 @@ def test_the_solution_is_right_on_the_hidden_cases_of_many_seeds(assignment):
                        + "\n".join(wrong[:5]) + f"\n({len(wrong)} in all)")
 
 
+@pytest.fixture(scope="module")
+def copied_run(tmp_path_factory):
+    """A small class of its own: answer cells copied, split and made by the students in
+    JupyterLab (a copy carries the cell's nbgrader metadata, grade id included)."""
+    import copy
+
+    from helpers import cell, make_course, submit
+
+    a = "unit2-rotation"
+    course = make_course(tmp_path_factory.mktemp("copied"))
+    nbgrader(course, "generate_assignment", a, "--force")
+    solution = read(REPO / "solutions" / a / notebook_name(a))
+
+    def twin(nb, of, k, source=None, **meta):
+        new = copy.deepcopy(cell(nb, of))
+        new["id"] = f"student-{k}"
+        if source is not None:
+            new.source = source
+        new.metadata.nbgrader.update(meta)
+        return new
+
+    nb = copy.deepcopy(solution)  # pasted below itself
+    nb.cells.insert(nb.cells.index(cell(nb, "route_cost")) + 1, twin(nb, "route_cost", 1))
+    submit(course, a, "pasted", nb)
+    nb = copy.deepcopy(solution)  # split in two: a helper, then the function using it
+    k = nb.cells.index(cell(nb, "route_cost"))
+    first = twin(nb, "route_cost", 2, "QUARTERS = {'0': 0, '1': 1, '2': 2, '-': 1}\n")
+    nb.cells[k].source = ("def route_cost(codes):\n    total = 0.0\n    for code in codes:\n"
+                          "        pick, place = code[0] == 'X', code[1] == 'X'\n"
+                          "        total += 1 + 2 * pick + place + 0.1 * ((pick != place)"
+                          " + QUARTERS[code[2]])\n    return total\n")
+    nb.cells.insert(k, first)
+    submit(course, a, "split", nb)
+    nb = copy.deepcopy(solution)  # an answer cell of its own, made with nbgrader's toolbar
+    nb.cells.insert(nb.cells.index(cell(nb, "route_cost")),
+                    twin(nb, "route_cost", 3, "HELPER = 1\n", grade_id="my_helper"))
+    submit(course, a, "made", nb)
+    nb = copy.deepcopy(solution)  # a copy that breaks: only its question is lost
+    nb.cells.insert(nb.cells.index(cell(nb, "route_cost")) + 1,
+                    twin(nb, "route_cost", 4, "def route_cost(codes):\n    return 0\n"))
+    submit(course, a, "broken_copy", nb)
+    proc = subprocess.run([f"{BIN}/nbgrader", "autograde", a, "--force",
+                           "--SandboxReferee.seed=1"], cwd=course, env=env(),
+                          capture_output=True, text=True, timeout=900)
+    return course, proc
+
+
+def test_a_copied_split_or_student_made_answer_cell_costs_only_what_it_breaks(copied_run):
+    course, proc = copied_run
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    for student in ("pasted", "split", "made"):
+        got = scores(course, "unit2-rotation", student)
+        lost = {k: v for k, v in got.items() if v[0] != v[1]}
+        assert got and not lost, (student, lost)
+    got = scores(course, "unit2-rotation", "broken_copy")
+    lost = {k for k, v in got.items() if v[0] != v[1]}
+    assert lost == {"test_route_cost", "test_best_route"}, got
+    text = output_text(autograded_cell(course, "unit2-rotation", "broken_copy",
+                                       "test_route_cost"))
+    assert "expected" in text, text
+
+
 def test_release_feedback_for_hand_placed_submissions(graded, tmp_path):
     """The guide's flow: submissions copied into submitted/ by hand (no timestamp.txt,
     no submission_secret.txt), autograded, feedback generated, then released through an

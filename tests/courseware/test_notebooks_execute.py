@@ -52,8 +52,9 @@ def test_run_all_goes_on_past_unanswered_exercises(monkeypatch):
 
 
 def test_an_embedded_replay_stays_small():
-    from somabot.grading.notebook import REPLAY_FRAMES, replay_fps
+    from somabot.grading.notebook import REPLAY_FRAMES, replay_fps, replay_speed
 
     for seconds in (3.0, 60.0, 485.0, 3000.0):
-        assert replay_fps(seconds) * seconds <= max(REPLAY_FRAMES, seconds)
+        frames = replay_fps(seconds) * seconds / replay_speed(seconds)
+        assert frames <= max(REPLAY_FRAMES, seconds)
     assert replay_fps(8.0) == 25

@@ -68,6 +68,55 @@ def _error(lines: list[str]) -> NotebookNode:
                         traceback=["GradingError: " + line for line in lines])
 
 
+class KeepCopiedAnswers(NbGraderPreprocessor):
+    """An answer cell copied and pasted in JupyterLab (the copy carries the cell's
+    nbgrader metadata, its grade id too), the halves of one the student split, or an
+    answer cell the student made with an id of their own, stays the student's code: it
+    is run by the referee in its place with the other answer cells (its metadata becomes
+    ``metadata.somabot.answer``, see :func:`~somabot.grading.referee.answer_cells`), and
+    only the first cell of each of the release's grade ids keeps nbgrader's metadata.
+    Without this nbgrader's ``DeduplicateIds`` would keep only the last copy (the first
+    half of a split cell lost), and a cell with an id the gradebook does not know would
+    stop the whole notebook ("the nbgrader metadata may be corrupted"). Runs in the
+    sanitize steps, before ``DeduplicateIds``; test cells are left to it (a pasted test
+    cell is restored from the gradebook, a made-up one refused)."""
+
+    def preprocess(self, nb, resources):
+        known = self._answer_ids(resources)
+        seen: set[str] = set()
+        for index, cell in enumerate(nb.cells):
+            meta = cell.get("metadata", {}).get("nbgrader")
+            if (cell.get("cell_type") != "code" or not isinstance(meta, dict)
+                    or not meta.get("solution") or meta.get("grade")):
+                continue
+            grade_id = str(meta.get("grade_id", ""))[:100]
+            made = known is not None and grade_id not in known
+            if grade_id in seen or made:
+                del cell.metadata["nbgrader"]
+                cell.metadata["somabot"] = {"answer": grade_id,
+                                            "kind": "made" if made else "copy"}
+                self.log.warning("referee: cell %d of %s is %s answer cell %r; it runs with "
+                                 "the answer cells, in its place", index,
+                                 resources.get("nbgrader", {}).get("student"),
+                                 "a student-made" if made else "a copy of", grade_id)
+            seen.add(grade_id)
+        return nb, resources
+
+    def _answer_ids(self, resources) -> set[str] | None:
+        """The grade ids of the release's answer cells (``None`` without a gradebook)."""
+        from nbgrader.api import Gradebook, MissingEntry
+
+        info = resources.get("nbgrader", {})
+        if not all(info.get(k) for k in ("db_url", "notebook", "assignment")):
+            return None
+        with Gradebook(info["db_url"]) as gb:
+            try:
+                notebook = gb.find_notebook(info["notebook"], info["assignment"])
+            except MissingEntry:
+                return None
+            return {c.name for c in notebook.solution_cells}
+
+
 class DropForeignMetadata(NbGraderPreprocessor):
     """A cell whose nbgrader metadata is not of the current schema was made by the
     student (every instructor's cell is): a test cell pasted twice leaves an emptied

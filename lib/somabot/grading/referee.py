@@ -74,14 +74,28 @@ def is_test_cell(cell) -> bool:
 
 
 def answer_cells(cells: list, before: int) -> list[dict]:
-    """The answer (solution) cells ahead of cell ``before``: label and source."""
+    """The answer (solution) cells ahead of cell ``before``: label and source. A copy of
+    an answer cell, a half of a split one or one the student made with nbgrader's
+    metadata (``metadata.somabot.answer``, set by
+    :class:`~somabot.grading.nbgrader_referee.KeepCopiedAnswers`) is one too, in its
+    place, labelled as what it is."""
     out = []
+    copies: dict[str, int] = {}
     for cell in cells[:before]:
+        if cell.get("cell_type") != "code":
+            continue
         meta = nbgrader_meta(cell)
-        if cell.get("cell_type") == "code" and meta.get("solution"):
-            grade_id = str(meta.get("grade_id", "?"))[:100]
-            out.append({"label": f"answer cell {grade_id!r}",
-                        "source": str(cell.get("source", ""))})
+        extra = cell.get("metadata", {}).get("somabot", {})
+        if meta.get("solution"):
+            label = f"answer cell {str(meta.get('grade_id', '?'))[:100]!r}"
+        elif isinstance(extra, dict) and type(extra.get("answer")) is str:
+            grade_id = extra["answer"][:100]
+            copies[grade_id] = copies.get(grade_id, 0) + 1
+            label = (f"answer cell {grade_id!r} (your own)" if extra.get("kind") == "made"
+                     else f"answer cell {grade_id!r} (copy {copies[grade_id]})")
+        else:
+            continue
+        out.append({"label": label, "source": str(cell.get("source", ""))})
     return out
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import ast
 import dis
 import json
+import os
 import sys
 import textwrap
 import types
@@ -57,6 +58,8 @@ def check(qid: str, name: str) -> None:
                         f"e.g. check({qid!r}, \"my_function\")")
     caller = sys._getframe(1)
     namespace = {**caller.f_globals, **caller.f_locals}  # a notebook's names are globals
+    for note in copied_cells(os.environ.get("JPY_SESSION_NAME")):
+        print(note)
     if name not in namespace:
         verdict = wrong(f"{name} is not defined yet: run the answer cell that defines it "
                         "(fill it in first), then this cell")
@@ -101,6 +104,32 @@ def judge_in_kernel(q: Question, answer: object, *, source: str | None = None,
         except Exception as exc:  # noqa: BLE001 - the student's function, reported
             outputs.append({"raised": f"{type(exc).__name__}: {exc}"})
     return q.judge(outputs, cases)
+
+
+def copied_cells(path: str | None) -> list[str]:
+    """A note for each grade id that more than one cell of the saved notebook ``path``
+    carries: an answer cell copied or split in JupyterLab (the copy keeps the cell's
+    nbgrader metadata). Grading runs every copy in its place, but ``nbgrader validate``
+    refuses the notebook ("Duplicate grade id") before it runs any cell, so the
+    self-check says so first. JupyterLab tells the kernel its notebook's path
+    (``JPY_SESSION_NAME``); elsewhere there is nothing to read and nothing is said."""
+    if not path or not path.endswith(".ipynb"):
+        return []
+    try:
+        with open(path, encoding="utf-8") as f:
+            cells = json.load(f).get("cells", [])
+        ids = [c["metadata"]["nbgrader"].get("grade_id") for c in cells
+               if isinstance(c.get("metadata", {}).get("nbgrader"), dict)
+               and c["metadata"]["nbgrader"].get("grade_id")]
+    except (OSError, ValueError, AttributeError, TypeError, KeyError):
+        return []
+    twice = sorted({i for i in ids if ids.count(i) > 1}, key=str)
+    return [textwrap.fill(
+        f"note: {ids.count(i)} cells of this notebook are cell {i!r} (a copy, or a cell "
+        "split in two, keeps its nbgrader id). Grading runs each answer copy in its place; "
+        "nbgrader validate refuses the notebook (\"Duplicate grade id\"): merge the cells "
+        "again or delete the copy, and save.", WIDTH, subsequent_indent="  ")
+        for i in twice]
 
 
 def defining_source(name: str) -> str | None:
