@@ -163,16 +163,18 @@ class Page:
 
 
 class Chromium:
-    """A headless Chromium process with a fresh profile; a context manager."""
+    """A headless Chromium process with a fresh profile; a context manager. ``extra``:
+    more command-line flags."""
 
-    def __init__(self, executable: str) -> None:
+    def __init__(self, executable: str, extra: tuple[str, ...] = ()) -> None:
         self.executable = executable
+        self.extra = tuple(extra)
         self.profile = tempfile.mkdtemp(prefix="somabot-chromium-")
         self.proc: subprocess.Popen | None = None
         self.port: int | None = None
 
     def __enter__(self) -> Chromium:
-        args = [self.executable, *FLAGS, f"--user-data-dir={self.profile}",
+        args = [self.executable, *FLAGS, *self.extra, f"--user-data-dir={self.profile}",
                 "--remote-debugging-port=0", "--remote-allow-origins=*", "about:blank"]
         self.proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         port_file = Path(self.profile) / "DevToolsActivePort"
