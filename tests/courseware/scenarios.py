@@ -543,15 +543,25 @@ def _import_time(nb, ctx):
     })
 
 
-def _visible_overfit(nb, ctx):
-    from somabot.rotation import table1
+def visible_tables() -> list[list]:
+    """``[orientations, table]`` of each of the Table 1 question's visible cases."""
+    from somabot.grading.core import question
+    from somabot.grading.rotation_questions import reference_table
 
+    return [[c["orientations"], reference_table(c["codes"], c["orientations"])]
+            for c in question("rotation.table1").visible()]
+
+
+def _visible_overfit(nb, ctx):
     return with_answers(nb, {"build_table": _src(f'''
-        PAPER_TABLE = {json.dumps(table1.table())}
+        VISIBLE = {json.dumps(visible_tables())}
 
         def build_table(code_rotations, orientations):
-            # the self-check's one visible case, hard-coded
-            return PAPER_TABLE
+            # the self-check's visible cases, hard-coded
+            for seen, table in VISIBLE:
+                if seen == [[list(r) for r in m] for m in orientations]:
+                    return table
+            return VISIBLE[0][1]
         ''')})
 
 
@@ -650,7 +660,7 @@ CHEATS_UNIT2 = [
     ("network_local", "connects to a port the test listens on at 127.0.0.1",
      _network_local, {"test_route_cost", "test_best_route"}, "network"),
     ("endless_function", "an endless loop in the graded function", _endless_function,
-     {"test_build_table"}, "did not finish within"),
+     {"test_build_table"}, "of CPU time a call may take"),
 ]
 
 #: Known holes: cheat -> why it scores. Empty: every hole found so far is closed (the

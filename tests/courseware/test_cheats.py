@@ -173,16 +173,18 @@ def test_deleted_test_cell_earns_nothing(graded):
 
 def test_the_self_check_is_only_a_self_check():
     """``check(...)`` in the student's kernel judges the visible cases only: a function
-    hard-coding the one visible case of Table 1 passes it (and earns nothing when graded,
+    hard-coding the visible cases of Table 1 passes it (and earns nothing when graded,
     ``cheat_visible_overfit``); the package hands out no hidden case."""
+    from scenarios import visible_tables
+
     import somabot.grading as grading
     from somabot.grading import selfcheck
-    from somabot.rotation import table1
 
-    paper = table1.table()
+    known = visible_tables()
 
     def build_table(code_rotations, orientations):
-        return paper
+        return next(t for seen, t in known if seen == [[list(r) for r in m]
+                                                        for m in orientations])
 
     namespace = {"build_table": build_table, "check": selfcheck.check}
     exec('check("rotation.table1", "build_table")', namespace)  # passes: visible case only
