@@ -88,16 +88,36 @@ def draw_cube(ax, number: int, *, label: bool = True) -> None:
         ax.set_title(str(number), fontsize=11, pad=-2)
 
 
+_AXIS_COLOURS = (("X", "#d62728"), ("Y", "#2ca02c"), ("Z", "#1f77b4"))
+
+
+def draw_triad(ax) -> None:
+    """The world axes X, Y, Z as labelled arrows, seen as every cube picture is."""
+    for k, (name, colour) in enumerate(_AXIS_COLOURS):
+        v = np.eye(3)[k]
+        ax.quiver(0, 0, 0, *v, color=colour, linewidth=2, arrow_length_ratio=0.25)
+        ax.text(*(1.25 * v), name, color=colour, fontsize=11, fontweight="bold",
+                ha="center", va="center")
+    ax.set_xlim(-0.2, 1.2)
+    ax.set_ylim(-0.2, 1.2)
+    ax.set_zlim(-0.2, 1.2)
+    ax.set_box_aspect((1, 1, 1))
+    ax.view_init(elev=_VIEW[0], azim=_VIEW[1])
+    ax.set_axis_off()
+
+
 def plot_orientations() -> Figure:
-    """The 24 orientations as small cubes with their arrows and paper numbers.
+    """The 24 orientations as small cubes with their arrows and paper numbers, and the
+    world axes they are seen along (top right).
 
     The view is from +X/-Y, above: X points to the lower right, Y to the back, Z up."""
-    fig = Figure(figsize=(12, 8.4))
+    fig = Figure(figsize=(12, 9.2))
     for n in range(1, 25):
         ax = fig.add_subplot(4, 6, n, projection="3d")
         draw_cube(ax, n)
     fig.suptitle("The 24 orientations of the arrow-marked cube (paper numbering)")
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.93, wspace=0, hspace=0.05)
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.88, wspace=0, hspace=0.05)
+    draw_triad(fig.add_axes((0.9, 0.9, 0.09, 0.1), projection="3d"))
     return fig
 
 
@@ -176,7 +196,7 @@ def plot_conventions() -> Figure:
     the two gripper axes, and the sense of a positive roll (M = 1) for each. Inside the
     3D axes only short labels; what they mean is written below the axes."""
     fig = Figure(figsize=(7.5, 7))
-    ax = fig.add_axes((0.02, 0.2, 0.96, 0.72), projection="3d")
+    ax = fig.add_axes((-0.08, 0.16, 1.16, 0.8), projection="3d")
     draw_cube(ax, 1, label=False)
     for v, name, col in (((1, 0, 0), "+X", "#d62728"), ((0, 1, 0), "+Y", "#2ca02c"),
                          ((0, 0, 1), "+Z", "#1f77b4")):
@@ -192,10 +212,11 @@ def plot_conventions() -> Figure:
     ax.text(0.55, 0.55, 2.55, "M=1", fontsize=9, color="#333")
     ax.plot(np.full_like(t, -2.4), 0.6 * np.cos(t), -0.6 * np.sin(t), color="#555")
     ax.text(-2.4, 0.75, 0.65, "M=1", fontsize=9, color="#333")
-    ax.set_xlim(-3.5, 2.5)
-    ax.set_ylim(-2.5, 2.5)
-    ax.set_zlim(-1.5, 3.5)
-    ax.set_box_aspect((6, 5, 5))
+    ax.set_xlim(-3.5, 2.3)
+    ax.set_ylim(-1.6, 1.6)
+    ax.set_zlim(-1.3, 3.3)
+    # zoomed so that the cube and the grippers fill the picture, not its middle third
+    ax.set_box_aspect((5.8, 3.2, 4.6), zoom=1.45)
     ax.view_init(elev=18, azim=-60)
     fig.suptitle("Code conventions: orientation 1 (Fig. 2) at the interim place", y=0.97)
     for k, note in enumerate(CONVENTION_NOTES):
@@ -206,6 +227,7 @@ def plot_conventions() -> Figure:
 __all__ = [
     "FAMILY_COLOURS",
     "draw_cube",
+    "draw_triad",
     "orientations",
     "plot_conventions",
     "plot_orientations",
