@@ -4,10 +4,11 @@ from somabot.rotation.routes import best_route
 from somabot.viz import rotation_plots as rp
 
 
-def test_orientations_figure_has_24_numbered_cubes():
+def test_orientations_figure_has_24_numbered_cubes_and_the_axes():
     fig = rp.plot_orientations()
     titles = [ax.get_title() for ax in fig.axes]
-    assert titles == [str(n) for n in range(1, 25)]
+    assert titles[:24] == [str(n) for n in range(1, 25)] and len(fig.axes) == 25
+    assert sorted(t.get_text() for t in fig.axes[24].texts) == ["X", "Y", "Z"]
 
 
 def test_table_grid_marks_every_printed_difference():
