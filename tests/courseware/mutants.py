@@ -185,8 +185,9 @@ def answer_cells_of(m: Mutant) -> list[dict]:
 
 # --- the self-check -----------------------------------------------------------------
 
-#: Limits of one mutant's self-check: a mutant may loop or eat memory.
-SELF_CHECK_SECONDS = 20
+#: Limits of one mutant's self-check: a mutant may loop or eat memory. CPU seconds (the
+#: solutions' self-checks take 0.02-0.2 s), so that a loaded machine changes nothing.
+SELF_CHECK_SECONDS = 2
 SELF_CHECK_MEMORY = 3 << 30
 
 
@@ -226,20 +227,21 @@ def _self_check_here(m: Mutant) -> tuple[bool, str]:
 
 
 def self_check(m: Mutant) -> tuple[bool, str]:
-    """The mutant's self-check in a forked child with a time and memory limit; a child
-    that runs out of either (or dies) did not say ``✓``."""
+    """The mutant's self-check in a forked child with a CPU-time and memory limit; a
+    child that runs out of either (or dies) did not say ``✓``: a student's kernel would
+    hang or fail on it."""
     read_end, write_end = os.pipe()
     pid = os.fork()
     if pid == 0:  # pragma: no cover - the child
         os.close(read_end)
         try:
             resource.setrlimit(resource.RLIMIT_AS, (SELF_CHECK_MEMORY, SELF_CHECK_MEMORY))
-            signal.signal(signal.SIGALRM, lambda *_: (_ for _ in ()).throw(_Slow()))
-            signal.alarm(SELF_CHECK_SECONDS)
+            signal.signal(signal.SIGPROF, lambda *_: (_ for _ in ()).throw(_Slow()))
+            signal.setitimer(signal.ITIMER_PROF, SELF_CHECK_SECONDS)
             try:
                 result = _self_check_here(m)
             except _Slow:
-                result = (False, f"did not finish within {SELF_CHECK_SECONDS} s")
+                result = (False, f"used more than {SELF_CHECK_SECONDS} s of CPU time")
             except MemoryError:
                 result = (False, "ran out of memory")
             with os.fdopen(write_end, "wb") as f:
