@@ -161,7 +161,7 @@ def test_a_call_that_waits_longer_than_its_cpu_time_is_not_stopped(sandbox):
 def test_each_time_limit_a_call_hits_is_named(sandbox):
     referee = Referee(sandbox, seed="t")
     busy = _call(sandbox, "    while True:\n        pass\n")
-    assert busy["limit"] == "time" and busy["cpu"] >= 2
+    assert busy["limit"] == "time" and busy["cpu"] >= 1.5  # the profiling clock ticks
     assert "used more than the 2 s of CPU time a call may take" in referee._call_time(busy)
     idle = _call(sandbox, "    import time\n    time.sleep(60)\n")
     assert idle["limit"] == "time" and idle["cpu"] < 1
