@@ -79,8 +79,8 @@ def judge_in_kernel(q: Question, answer: object, *, source: str | None = None,
     if not q.is_function:
         missing = unavailable_in_source(source, namespace or {}, q.uses) if source else set()
         if missing:
-            return wrong(f"your answer is made with {', '.join(sorted(missing))}, which is "
-                         "not available when this exercise is graded; it may use "
+            return wrong(f"the cell that makes your answer uses {', '.join(sorted(missing))}, "
+                         "which is not available when this exercise is graded; it may use "
                          f"{q.uses.describe()}")
         try:
             return q.judge(to_plain(answer), [])
