@@ -250,7 +250,7 @@ def test_unsafe_grading_runs_the_same_runner_without_the_sandbox():
 
 
 def test_problem_names_a_bound_file_the_sandboxs_user_cannot_read(tmp_path):
-    from somabot.grading.sandbox import _unreadable
+    from somabot.grading.sandbox.image import unreadable as _unreadable
 
     (tmp_path / "pkg").mkdir()
     (tmp_path / "pkg" / "ok.py").write_text("")
@@ -486,7 +486,7 @@ def test_partial_credit_needs_most_cases_right_and_no_constant_answer():
 
 
 def test_runner_lines_the_referee_cannot_parse_are_skipped():
-    from somabot.grading.sandbox import _events
+    from somabot.grading.sandbox.report import parse_report as _events
 
     data = b'{"setup": "ok"}\nnoise\n' + b"[" * 100000 + b'\n[1]\n{"done": true}\n'
     assert _events(data) == ([{"setup": "ok"}, {"done": True}], 3)
