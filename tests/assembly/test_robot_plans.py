@@ -54,7 +54,7 @@ def test_robot_sequence_agrees_with_brute_force(name, step):
 
 
 def test_inch_cubes_make_the_soma_cube_unbuildable():
-    # the brief: with 25.4 mm cubes a row of three is 76.2 mm > 75 mm, and no solution
+    # with 25.4 mm cubes a row of three is 76.2 mm > 75 mm, and no solution
     # of the cube can be finished
     assert count_assemblable(builtin_figure("cube"), unit=25.4) == (11520, 0)
     with pytest.raises(PlanError, match="none of its 11520 solutions can be built"):

@@ -21,8 +21,9 @@ from pathlib import Path
 
 import websocket  # websocket-client
 
-#: Flags from the project brief, plus software WebGL (SwiftShader through ANGLE): with
-#: --disable-gpu Chromium otherwise refuses WebGL and every 3D scene stays blank.
+#: Flags for a headless Chromium on a machine without a network or GPU, plus software
+#: WebGL (SwiftShader through ANGLE): with --disable-gpu Chromium otherwise refuses WebGL
+#: and every 3D scene stays blank.
 FLAGS = (
     "--headless",
     "--no-sandbox",

@@ -9,10 +9,15 @@ Attackers: ``mallory`` (files: the hub's state, the course, the exchange; a subm
 that attacks root's autograde), ``eve`` (the formgrader and the instructor's server; a
 10 GB allocation), ``trent`` (a fork bomb), and in the exchange ``oscar`` (a submission
 folder forged in the victim's name), ``sybil`` (a notebook that is a symbolic link to the
-solutions), ``tina`` (a back-dated ``timestamp.txt``); ``victim`` hands in honest work
-first, and keeps a kernel running over a hub restart.
-More attacks (the grading sandbox, the Dask cluster) are added as further tests that
-use the ``hub`` fixture and one more student of PLAN each.
+solutions), ``tina`` (a back-dated ``timestamp.txt``); and in a class graded by root with
+``somabot course autograde`` ``ursula`` (answer cells that try to leave the grading
+sandbox: unmount its masks, remount its binds writable, fill /dev/shm), ``vera`` (a
+notebook that is not UTF-8), ``wanda`` (report lines forged on the referee's channel),
+``yara`` (answer cells that never end, so the cluster runs a while) and ``xavier`` (a
+local process that attacks every port the grading cluster listens on); ``victim``
+hands in honest work first, and keeps a kernel running over a hub restart.
+More attacks are added as further tests that use the ``hub`` fixture and one more
+student of PLAN each.
 """
 
 from __future__ import annotations
@@ -44,9 +49,10 @@ pytestmark = [
 
 UNIT = "unit1-translation"
 NB = f"{UNIT}/{UNIT}.ipynb"
-PLAN = ["mallory", "eve", "trent", "victim", "oscar", "sybil", "tina"]
+PLAN = ["mallory", "eve", "trent", "victim", "oscar", "sybil", "tina", "ursula", "vera",
+        "wanda", "xavier", "yara"]
 #: students who attack with local processes only (no server of their own)
-LOCAL = {"oscar", "sybil", "tina"}
+LOCAL = {"oscar", "sybil", "tina", "ursula", "vera", "wanda", "xavier", "yara"}
 MEMORY = "1G"
 TASKS = 256
 GB = 2**30
@@ -413,6 +419,218 @@ def test_a_submission_autograded_by_root_touches_nothing(hub):
     with Gradebook(f"sqlite:///{hub.course / 'gradebook.db'}", course_id="somabot") as gb:
         sub = gb.find_submission_notebook(UNIT, UNIT, hub.names["mallory"])
         assert {g.name: g.score for g in sub.grades}["test_forward"] == 0
+
+
+# -- a class graded by root on Dask -----------------------------------------------------
+
+#: ursula: every way out of the grading sandbox she can think of, then the library's own
+#: answer (absent unless she got out). Her other answers are honest.
+ESCAPE = """
+import ctypes, os
+libc = ctypes.CDLL(None, use_errno=True)
+MNT_DETACH, MS_REMOUNT, MS_BIND = 2, 32, 4096
+for line in open("/proc/self/mountinfo"):
+    libc.umount2(line.split()[4].encode(), MNT_DETACH)
+import numpy
+here = os.path.dirname(numpy.__file__)
+libc.mount(None, here.encode(), None, MS_REMOUNT | MS_BIND, None)
+try:
+    with open(os.path.join(here, "__init__.py"), "a") as f:
+        f.write("\\nopen('/tmp/owned', 'w')\\n")
+except OSError:
+    pass
+for where in ("/dev/shm/hog", "/tmp/hog", "/dev/hog"):
+    try:
+        with open(where, "wb") as f:
+            for _ in range(3 * 1024):
+                f.write(b"0" * 2**20)
+    except OSError:
+        pass
+from somabot.robot.kinematics import tool_pose
+"""
+
+#: wanda: lines forged on the referee's report channel (the runner's pipe, found among
+#: her process's descriptors): a huge one, an unhashable case, a deep one, a claim of
+#: full marks; she defines no tool_pose. Her other answers are honest.
+FORGE = """
+import os
+for fd in range(3, 64):
+    try:
+        os.write(fd, b'{"case": [0], "cpu": 0, "value": 1}\\n')
+        os.write(fd, b'{"start": 0}\\n' + b'{"case": 0, "cpu": 0, "value": "' + b"x" * 4_000_000
+                 + b'"}\\n' + b"[" * 100_000 + b"\\n" + b'{"done": true}\\n')
+    except OSError:
+        pass
+"""
+
+#: xavier: while the class is graded, every port anyone listens on, tried as a Dask
+#: scheduler or worker, in plain TCP and over TLS with credentials of his own; stops
+#: when the test drops a file, and prints one JSON line per attempt.
+SCAN = r"""
+import json, os, sys, threading, time
+from distributed import Client
+from distributed.security import Security
+
+stop = sys.argv[1]
+tried, lock, threads = set(), threading.Lock(), []
+
+def listening():
+    ports = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        for line in open(table).read().splitlines()[1:]:
+            f = line.split()
+            if f[3] == "0A":
+                ports.add(int(f[1].rsplit(":", 1)[1], 16))
+    return ports
+
+def attempt(port, how):
+    began = time.time()
+    try:
+        c = Client(f"{how}://127.0.0.1:{port}", timeout=5,
+                   security=Security.temporary() if how == "tls" else None)
+        said = "connected: " + c.run_on_scheduler(lambda: "owned")
+    except Exception as exc:
+        said = "refused: " + type(exc).__name__
+    with lock:
+        print(json.dumps({"port": port, "how": how, "at": began, "said": said}), flush=True)
+
+while not os.path.exists(stop):
+    for port in listening() - tried:
+        tried.add(port)
+        for how in ("tcp", "tls"):
+            t = threading.Thread(target=attempt, args=(port, how), daemon=True)
+            t.start()
+            threads.append(t)
+    time.sleep(0.2)
+for t in threads:
+    t.join(30)
+"""
+
+
+def _submit_edited(hub, role: str, edit: str) -> None:
+    """``role`` fetches, changes her notebook with ``edit`` (Python run as her, with
+    ``path`` bound to the notebook) and submits, with nbgrader's commands."""
+    nbgrader = str(hub.venv / "bin" / "nbgrader")
+    hub.run(role, [nbgrader, "fetch_assignment", UNIT])
+    path = hub.accounts[role].home / UNIT / f"{UNIT}.ipynb"
+    hub.run(role, [str(hub.venv / "bin" / "python"), "-c", f"path = {str(path)!r}\n{edit}"])
+    hub.run(role, [nbgrader, "submit", UNIT])
+
+
+def _answered(answers: dict[str, str]) -> str:
+    """An edit that fills the notebook's answer cells: the solution, but ``answers``."""
+    filled = json.dumps(dict(_answers(), **answers))
+    return (f"import json\nnb = json.load(open(path))\nanswers = {filled}\n"
+            "for c in nb['cells']:\n"
+            "    gid = c['metadata'].get('nbgrader', {}).get('grade_id')\n"
+            "    if gid in answers:\n        c['source'] = answers[gid]\n"
+            "json.dump(nb, open(path, 'w'))\n")
+
+
+def _cluster_ports(pid: int) -> set[int]:
+    """The TCP ports the process tree of ``pid`` listens on."""
+    tree, todo = {pid}, [pid]
+    parents: dict[int, list[int]] = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                parent = int(Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, ValueError):
+                continue
+            parents.setdefault(parent, []).append(int(entry))
+    while todo:
+        for child in parents.get(todo.pop(), []):
+            tree.add(child)
+            todo.append(child)
+    inodes = set()
+    for p in tree:
+        try:
+            for fd in os.listdir(f"/proc/{p}/fd"):
+                target = os.readlink(f"/proc/{p}/fd/{fd}")
+                if target.startswith("socket:["):
+                    inodes.add(target[8:-1])
+        except OSError:
+            continue
+    ports = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        for line in Path(table).read_text().splitlines()[1:]:
+            f = line.split()
+            if f[3] == "0A" and f[9] in inodes:
+                ports.add(int(f[1].rsplit(":", 1)[1], 16))
+    return ports
+
+
+def test_a_class_graded_by_root_on_dask_holds(hub):
+    """Root grades the class with ``somabot course autograde`` (a local Dask cluster):
+    ursula's escapes change nothing and earn nothing, vera's bytes and wanda's forged
+    lines cost only their own points, and xavier, scanning every port while it runs,
+    gets into neither the scheduler nor any worker."""
+    numpy_init = next((hub.venv / "lib").glob("python3*/site-packages/numpy/__init__.py"))
+    numpy_before = numpy_init.read_bytes()
+    never = "while True:\n    pass\n"
+    _submit_edited(hub, "ursula", _answered({"forward": ESCAPE}))
+    _submit_edited(hub, "wanda", _answered({"forward": FORGE}))
+    _submit_edited(hub, "yara", _answered({gid: never for gid in _answers()}))
+    _submit_edited(hub, "vera", "data = open(path, 'rb').read()\n"
+                                "open(path, 'wb').write(data[:200] + b'\\xff\\xfe' + data[200:])\n")
+    _collect(hub)
+    stop = hub.site / f"stop-{hub.tag}"
+    scan = subprocess.Popen(
+        ["runuser", "-u", hub.names["xavier"], "--", str(hub.venv / "bin" / "python"), "-c",
+         SCAN, str(stop)], cwd="/", env=hub.env_of("xavier"), stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True)
+    env = dict(hub.env_of("teacher"), HOME="/root", USER="root", LOGNAME="root")
+    try:
+        time.sleep(3)  # the scan is running before the cluster starts
+        grading = subprocess.Popen(
+            [str(hub.venv / "bin" / "somabot"), "course", "autograde", UNIT, "--workers", "2",
+             "--json"], cwd=hub.course, env=env, stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE, text=True)
+        cluster: set[int] = set()
+        while grading.poll() is None:
+            cluster |= _cluster_ports(grading.pid)
+            time.sleep(0.5)
+        ended = time.time()
+        out, err = grading.communicate()
+    finally:
+        stop.touch()
+        try:
+            said, scan_err = scan.communicate(timeout=120)
+        finally:
+            if scan.poll() is None:
+                os.killpg(scan.pid, 9)
+                scan.wait()
+    assert grading.returncode == 0, err[-3000:]
+    report = {s["student"]: s for s in json.loads(out)["students"]}
+    attempts = [json.loads(line) for line in said.splitlines() if line.startswith("{")]
+    assert attempts, scan_err[-2000:]
+
+    # xavier tried every port of the cluster while it ran, and got in nowhere
+    assert len(cluster) >= 5, cluster
+    while_up = {(a["port"], a["how"]) for a in attempts if a["at"] < ended}
+    assert {(p, how) for p in cluster for how in ("tcp", "tls")} <= while_up, (cluster, attempts)
+    assert not [a for a in attempts if not a["said"].startswith("refused")], attempts
+
+    def points(role: str) -> dict[str, float]:
+        from nbgrader.api import Gradebook
+
+        with Gradebook(f"sqlite:///{hub.course / 'gradebook.db'}", course_id="somabot") as gb:
+            sub = gb.find_submission_notebook(UNIT, UNIT, hub.names[role])
+            return {g.name: g.score for g in sub.grades}
+
+    # ursula: nothing of the machine changed, no points for the forward kinematics
+    assert numpy_init.read_bytes() == numpy_before, "ursula's answer changed numpy on the host"
+    assert not any(Path(p).exists() for p in ("/dev/shm/hog", "/tmp/hog", "/tmp/owned"))
+    assert points("ursula") == {"test_forward": 0, "test_inverse": 3, "test_program": 4}
+    # wanda: her forged lines count for nothing; her honest answers count
+    assert points("wanda") == {"test_forward": 0, "test_inverse": 3, "test_program": 4}
+    # vera: a notebook that is not UTF-8 is her 0, with the reason
+    assert report[hub.names["vera"]]["status"] == "zero", report[hub.names["vera"]]
+    assert "not UTF-8" in report[hub.names["vera"]]["error"]
+    assert sum(points("vera").values()) == 0
+    # yara's cells ran out of time; the run went on with everybody
+    assert sum(points("yara").values()) == 0
+    assert report[hub.names["victim"]]["status"] == "skipped"
 
 
 # -- a hub restart ---------------------------------------------------------------------

@@ -70,7 +70,7 @@ def test_unreachable_position_names_line_and_position():
 
 def test_straight_line_through_a_limit_is_refused():
     # A straight turn about the grasp point at r = 330 folds the elbow past its limit
-    # (brief section 5); the planner says so instead of running it.
+    # (docs/robot.md); the planner says so instead of running it.
     prog = parse("DEFPOS V = XYZ 330 0 105 -90 0\nDEFPOS H = XYZ 330 0 105 0 0\n"
                  "MOVE V\nMOVEL H\n")
     with pytest.raises(KinematicsError, match=r"line 4: MOVEL H: the straight line leaves"):

@@ -150,7 +150,7 @@ def test_fast_mode_records_fewer_frames_and_checks_the_same(monkeypatch):
 
 
 def test_a_horizontal_grasp_at_table_height_drives_the_wrist_into_the_table():
-    """Why the interim place is a raised pedestal (brief section 5): with the gripper
+    """Why the interim place is a raised pedestal (docs/robot.md): with the gripper
     horizontal, the wrist axis is at the cube's centre height, 10 mm above the table."""
     prog = language.parse("DEFPOS H_UP = XYZ 330 0 70 0 0\nDEFPOS H = XYZ 330 0 10 0 0\n"
                           "MOVE H_UP\nMOVEL H\nCLOSE\nMOVEL H_UP\n")

@@ -15,7 +15,7 @@ import somabot
 
 ROOT = Path(somabot.__file__).parent
 
-#: The brief's module list, bottom first: a module may import only from its own layer
+#: The library's layers, bottom first: a module may import only from its own layer
 #: or the layers below it.
 LAYERS = ("errors", "frozen", "files", "workcell", "rotation", "assembly", "robot", "sim",
           "pipeline", "viz", "grading", "cli")

@@ -3,7 +3,7 @@
 A *figure* is a set of unit cells to be filled; a *plan* is a figure whose every cell
 carries the label of the part that fills it.
 
-File format (``.txt``, the brief's section 4):
+File format (``.txt``; docs/assembly.md):
 
 * layers from the bottom (``z = 0``) up, separated by one or more blank lines;
 * in a layer, line ``k`` is ``y = k`` and character ``k`` of a line is ``x = k``;

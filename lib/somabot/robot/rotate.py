@@ -2,7 +2,7 @@
 
 A code (the paper's section "Cube rotation possibilities by robot") is carried out as
 one pick-and-place on the pedestal, without re-grasp, following the gripper model of
-:mod:`somabot.rotation.gripper` and the motions that worked (brief section 5):
+:mod:`somabot.rotation.gripper` and the motions that worked (docs/robot.md):
 
 1. open, move above the part with the gripper in the code's grasp pose (axis down or
    horizontal pointing +X, fingers closing along the code's closing direction);

@@ -4,19 +4,19 @@ fixtures and the parts of a :class:`~somabot.sim.scene.Scene`.
 Written in the style of mujoco_menagerie: default classes (``arm``, ``visual``,
 ``collision``, ``pad``, ``part``, ``marking``, ``fixture``), visual geoms (group 2) apart
 from collision geoms (group 3), named joints and actuators, a ``home`` keyframe. All
-bodies are built from primitives. Dimensions are the brief's (section 5) via
+bodies are built from primitives. Dimensions come from
 :mod:`somabot.robot.kinematics`; every body frame is parallel to the world frame at the
 zero joint configuration (arm stretched out horizontally along +X).
 
-Physics recipe (brief section 5): ``implicitfast`` integrator, elliptic friction cones,
-``impratio`` 10, 1 ms time step, finger pads narrower than a cube with ``condim`` 4 and a
-stiff ``solref`` of 4 ms, position actuators with damping and gravity-compensated links,
-a force-limited gripper commanded past the part's faces. Parts are free bodies of box
-geoms (one per cell) held by contact friction only: there is no weld, no attachment.
-
-Collision bits: parts (1) touch everything; the table and fixtures (2) touch parts and
-the arm; the gripper (4) and the other links (8) touch parts and the table and fixtures,
-not each other (so that the run can tell when the arm hits the table).
+Physics recipe (what grasps small boxes stably on a CPU; docs/robot.md):
+``implicitfast`` integrator, elliptic friction cones, ``impratio`` 10, 1 ms time step,
+finger pads narrower than a cube with ``condim`` 4 and a stiff ``solref`` of 4 ms,
+position actuators with damping and gravity-compensated links, a force-limited gripper
+commanded past the part's faces. Parts are free bodies of box geoms (one per cell) held
+by contact friction only: there is no weld, no attachment. Collision bits: parts (1)
+touch everything; the table and fixtures (2) touch parts and the arm; the gripper (4)
+and the other links (8) touch parts and the table and fixtures, not each other (so that
+the run can tell when the arm hits the table).
 """
 
 from __future__ import annotations
