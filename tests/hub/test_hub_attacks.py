@@ -465,13 +465,12 @@ for fd in range(3, 64):
 
 #: xavier: while the class is graded, every port anyone listens on, tried as a Dask
 #: scheduler or worker, in plain TCP and over TLS with credentials of his own; stops
-#: when the test drops a file, and prints one JSON line per attempt.
+#: when his standard input closes, and prints one JSON line per attempt.
 SCAN = r"""
-import json, os, sys, threading, time
+import json, select, sys, threading, time
 from distributed import Client
 from distributed.security import Security
 
-stop = sys.argv[1]
 tried, lock, threads = set(), threading.Lock(), []
 
 def listening():
@@ -494,14 +493,13 @@ def attempt(port, how):
     with lock:
         print(json.dumps({"port": port, "how": how, "at": began, "said": said}), flush=True)
 
-while not os.path.exists(stop):
+while not (select.select([sys.stdin], [], [], 0.2)[0] and not sys.stdin.read(1)):
     for port in listening() - tried:
         tried.add(port)
         for how in ("tcp", "tls"):
             t = threading.Thread(target=attempt, args=(port, how), daemon=True)
             t.start()
             threads.append(t)
-    time.sleep(0.2)
 for t in threads:
     t.join(30)
 """
@@ -574,11 +572,11 @@ def test_a_class_graded_by_root_on_dask_holds(hub):
     _submit_edited(hub, "vera", "data = open(path, 'rb').read()\n"
                                 "open(path, 'wb').write(data[:200] + b'\\xff\\xfe' + data[200:])\n")
     _collect(hub)
-    stop = hub.site / f"stop-{hub.tag}"
+    xavier = hub.accounts["xavier"]
     scan = subprocess.Popen(
-        ["runuser", "-u", hub.names["xavier"], "--", str(hub.venv / "bin" / "python"), "-c",
-         SCAN, str(stop)], cwd="/", env=hub.env_of("xavier"), stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True, start_new_session=True)
+        [str(hub.venv / "bin" / "python"), "-c", SCAN], cwd="/", env=hub.env_of("xavier"),
+        user=xavier.uid, group=xavier.gid, extra_groups=[], stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     env = dict(hub.env_of("teacher"), HOME="/root", USER="root", LOGNAME="root")
     try:
         time.sleep(3)  # the scan is running before the cluster starts
@@ -593,9 +591,8 @@ def test_a_class_graded_by_root_on_dask_holds(hub):
         ended = time.time()
         out, err = grading.communicate()
     finally:
-        stop.touch()
         try:
-            said, scan_err = scan.communicate(timeout=120)
+            said, scan_err = scan.communicate(timeout=120)  # closes his stdin: stop
         finally:
             if scan.poll() is None:
                 os.killpg(scan.pid, 9)
