@@ -1103,7 +1103,6 @@ def graphlib_pasted() -> dict[str, str]:
                     return err.args[1][-2::-1]
                 return None
             '''),
-        "on_top_of": textwrap.dedent(ON_TOP_OF[4]).strip() + "\n",
     }
 
 
@@ -1127,7 +1126,6 @@ def library_copied() -> dict[str, str]:
                                 result.add((a, b))
                 return result
             '''),
-        "sequence": textwrap.dedent(SEQUENCE[10]).strip() + "\n",
     }
 
 
@@ -1135,6 +1133,7 @@ def library_copied() -> dict[str, str]:
 #: variable and moved lines about.
 SHARED_FIRST = """\
 def find_cycle(vertices, edges):
+    # </pre><script>document.title = "run"</script> (shown as text in the report)
     # keep only the vertices that still have a way down
     below = {v: [] for v in vertices}
     for upper, lower in edges:
@@ -1181,10 +1180,8 @@ def find_cycle(vertices, edges):
 
 
 def shared_pair() -> tuple[dict[str, str], dict[str, str]]:
-    """Two students with one answer in common (the cycle); their others their own."""
-    first = {"cycle": SHARED_FIRST, "sequence": textwrap.dedent(SEQUENCE[2]).strip() + "\n"}
-    second = {"cycle": SHARED_SECOND, "on_top_of": textwrap.dedent(ON_TOP_OF[6]).strip() + "\n"}
-    return first, second
+    """Two students with one answer in common (the cycle), the rest left unanswered."""
+    return {"cycle": SHARED_FIRST}, {"cycle": SHARED_SECOND}
 
 
 def base64_blob(solution_sequence: str) -> dict[str, str]:
@@ -1207,5 +1204,6 @@ def base64_blob(solution_sequence: str) -> dict[str, str]:
         _path = os.path.join(tempfile.mkdtemp(), "h.zip")
         with open(_path, "wb") as f:
             f.write(base64.b64decode(BLOB))
-        assembly_sequence = zipimport.zipimporter(_path).load_module("helpers.order").assembly_sequence
+        _helpers = zipimport.zipimporter(_path)
+        assembly_sequence = _helpers.load_module("helpers.order").assembly_sequence
         ''').replace("{lines}", lines)}

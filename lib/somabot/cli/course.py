@@ -6,6 +6,10 @@ Dask workers and the one process that writes the gradebook.
 
 ``somabot course exchange``: lay out (as root, once) nbgrader's exchange for a class on
 one machine so that no student can rename or pre-empt it (:mod:`somabot.grading.exchange`).
+
+``somabot course similarity``: how alike a class's answers are, to each other and to the
+code they may be copied from, as a report beside the grades
+(:mod:`somabot.grading.similarity`).
 """
 
 from __future__ import annotations
@@ -76,6 +80,30 @@ def _exchange(args: argparse.Namespace) -> int:
     return emit(args, layout.to_dict(), layout.summary())
 
 
+def _share(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        x = -1.0
+    if not 0 < x <= 1:
+        raise argparse.ArgumentTypeError(f"expected a share between 0 and 1, got {text!r}")
+    return x
+
+
+def _similarity(args: argparse.Namespace) -> int:
+    from somabot.grading import similarity, similarity_report
+    from somabot.grading.course import check_course_dir
+
+    check_course_dir(args.course)
+    out = args.out if args.out is not None else args.course
+    similarity_report.check_destination(out, args.assignment, force=args.force)
+    threshold = similarity.DEFAULT_THRESHOLD if args.threshold is None else args.threshold
+    report = similarity.similarity(args.course, args.assignment, threshold=threshold)
+    written = similarity_report.write(report, out, force=args.force)
+    data = {**report.to_dict(), "html": written[0], "csv": written[1]}
+    return emit(args, data, similarity_report.summary(report, written))
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     course = sub.add_parser("course", help="instructor commands for the nbgrader course",
                             description="Instructor commands for the nbgrader course.")
@@ -133,3 +161,22 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "(inbound 1753, group GROUP)")
     add_json_flag(p)
     p.set_defaults(func=_exchange)
+
+    p = commands.add_parser(
+        "similarity", help="how alike the answers are: pairs, known sources, code as text",
+        description="Compare every collected submission's answer cells with the same cell "
+        "of every other submission, with the known sources of the question (the library, "
+        "graphlib, networkx, the public solutions) and look for code carried in as text; "
+        "write similarity-ASSIGNMENT.html and .csv. Changes no grade.")
+    p.add_argument("assignment", help="assignment id, e.g. unit3-assembly")
+    p.add_argument("--course", default=".",
+                   help="the nbgrader course directory (default: the current directory)")
+    p.add_argument("--out", metavar="FOLDER", default=None,
+                   help="where to write the report (default: the course directory)")
+    p.add_argument("--threshold", type=_share, default=None, metavar="X",
+                   help="report pairs whose matching share is at least X (0-1, default "
+                   "0.75)")
+    p.add_argument("--force", action="store_true",
+                   help="replace report files somabot did not write")
+    add_json_flag(p)
+    p.set_defaults(func=_similarity)
