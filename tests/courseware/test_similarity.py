@@ -292,3 +292,10 @@ def test_compressed_base64_is_unpacked_and_bounded():
 def test_a_cell_that_is_not_python_still_gives_signals():
     found = carried_text.examine("exec(open('x').read()\nimport base64\n")
     assert [s.line for s in found.signals] == [1, 2]
+
+
+def test_the_summary_prints_no_control_characters():
+    report = similarity.Report("unit3-assembly", "/c", 0.75, [], {"\x1b[2Jeve": "a link"}, [],
+                               [], [], {})
+    text = similarity_report.summary(report)
+    assert "\x1b" not in text and "\\x1b[2Jeve: a link" in text

@@ -33,7 +33,6 @@ import copy
 import glob
 import importlib.util
 import io
-import json
 import math
 import os
 from collections import Counter
@@ -41,10 +40,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from somabot.errors import InputError
+from somabot.grading.answer_cells import Question, answers_in, cells_of, questions_of
 from somabot.grading.carried_text import Signal, examine
 from somabot.grading.course import check_course_dir
 from somabot.grading.files import DEFAULT_LIMITS, SubmissionFileError, read_below
-from somabot.grading.referee import checks_in, is_test_cell, nbgrader_meta
 
 #: Where each question's answer may have been copied from: modules (their whole source)
 #: or ``module:function`` (one definition). Keyed by question id; the answer cell of a
@@ -107,16 +106,6 @@ COMMON_SHARE = 0.25
 COMMON_MIN = 3
 #: The pseudo-question of a student's whole answer text.
 ALL_ANSWERS = "all answers"
-
-
-@dataclass(frozen=True)
-class Question:
-    """One answer cell of the assignment, as the solutions notebook has it."""
-
-    key: str  #: the grade id (``notebook/grade id`` when the assignment has several)
-    qid: str | None  #: the question its test cell checks (None: not checked)
-    given: str  #: what the released cell gives (outside the solution): boilerplate
-    solution: str  #: the public solution's answer
 
 
 @dataclass
@@ -226,101 +215,6 @@ def _coursedir(root: str):
         app = NbGrader()
         app.initialize([])
     return app.coursedir
-
-
-def _cells(data: bytes, shown: str) -> list[dict]:
-    """The cells of a notebook file, or :class:`SubmissionFileError` saying why not."""
-    try:
-        nb = json.loads(data.decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise SubmissionFileError(f"{shown} is not UTF-8 text (byte {exc.start} is "
-                                  f"{data[exc.start]:#04x})") from None
-    except (ValueError, RecursionError):
-        raise SubmissionFileError(f"{shown} is not JSON: not a notebook") from None
-    cells = nb.get("cells") if isinstance(nb, dict) else None
-    if not isinstance(cells, list):
-        raise SubmissionFileError(f"{shown} has no list of cells: not a notebook")
-    return [c for c in cells if isinstance(c, dict)]
-
-
-def _source(cell: dict) -> str:
-    src = cell.get("source", "")
-    if isinstance(src, list):
-        return "".join(s for s in src if isinstance(s, str))
-    return src if isinstance(src, str) else ""
-
-
-def _is_answer(cell: dict) -> bool:
-    meta = nbgrader_meta(cell)
-    return (cell.get("cell_type") == "code" and isinstance(meta, dict)
-            and meta.get("solution") is True)
-
-
-def answers_in(cells: list[dict]) -> dict[str, str]:
-    """grade id -> source of a notebook's answer cells (cells of one id joined)."""
-    found: dict[str, str] = {}
-    for k, cell in enumerate(cells):
-        if _is_answer(cell):
-            gid = nbgrader_meta(cell).get("grade_id")
-            gid = gid if isinstance(gid, str) and gid else f"cell {k + 1}"
-            found[gid] = found[gid] + "\n" + _source(cell) if gid in found else _source(cell)
-    return found
-
-
-def _split_solution(source: str) -> tuple[str, str]:
-    """(what the released cell keeps, the solution without its markers)."""
-    given, solution, inside = [], [], False
-    for line in source.split("\n"):
-        if "### BEGIN SOLUTION" in line:
-            inside = True
-        elif "### END SOLUTION" in line:
-            inside = False
-        else:
-            solution.append(line)
-            if not inside:
-                given.append(line)
-    given.append("raise NotImplementedError()")  # nbgrader's code stub
-    return "\n".join(given), "\n".join(solution)
-
-
-def questions_of(cells: list[dict], prefix: str = "") -> list[Question]:
-    """The answer cells of the solutions notebook, each with the question that checks it:
-    the test cell's ``check(qid, name)`` names the answer; the cell defining ``name``
-    (else the last answer cell before the test) is its answer cell."""
-    checked: dict[str, str] = {}
-    answered: list[tuple[str, set[str]]] = []
-    for k, cell in enumerate(cells):
-        if _is_answer(cell):
-            gid = nbgrader_meta(cell).get("grade_id") or f"cell {k + 1}"
-            answered.append((gid, _defined(_split_solution(_source(cell))[1])))
-        elif is_test_cell(cell):
-            for qid, name in checks_in(_source(cell)):
-                cell_id = next((g for g, names in reversed(answered) if name in names),
-                               answered[-1][0] if answered else None)
-                if cell_id is not None:
-                    checked.setdefault(cell_id, qid)
-    out = []
-    for k, cell in enumerate(cells):
-        if _is_answer(cell):
-            gid = nbgrader_meta(cell).get("grade_id") or f"cell {k + 1}"
-            given, solution = _split_solution(_source(cell))
-            out.append(Question(prefix + gid, checked.get(gid), given, solution))
-    return out
-
-
-def _defined(source: str) -> set[str]:
-    try:
-        tree = ast.parse(source)
-    except SyntaxError:
-        return set()
-    names = set()
-    for node in tree.body:
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
-            names.add(node.name)
-        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
-            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
-            names |= {t.id for t in targets if isinstance(t, ast.Name)}
-    return names
 
 
 # --- the known sources ------------------------------------------------------------------
@@ -522,14 +416,15 @@ def similarity(course_dir: str | os.PathLike, assignment: str, *,
     questions: list[Question] = []
     for path in notebooks:
         name = Path(path).stem
-        cells = _cells(Path(path).read_bytes(), path)
+        cells = cells_of(Path(path).read_bytes(), path)
         questions += questions_of(cells, f"{name}/" if several else "")
-    folders = sorted(glob.glob(cd.format_path(cd.submitted_directory, "*",
-                                              glob.escape(assignment))))
     top = cd.format_path(cd.submitted_directory, ".", ".")
     excluded = set((cd.student_id_exclude or "").split(",")) - {""}
-    students = [(Path(os.path.relpath(f, top)).parts[0], f) for f in folders]
-    students = [(s, f) for s, f in students if s not in excluded]
+    names = sorted(os.listdir(top)) if os.path.isdir(top) else []
+    students = [(s, cd.format_path(cd.submitted_directory, s, assignment)) for s in names
+                if s not in excluded and not s.startswith(".")]
+    # a link is listed (and refused when read), not followed to see what it holds
+    students = [(s, f) for s, f in students if os.path.lexists(f)]
     if not students:
         raise InputError(f"no submissions of {assignment} in "
                          f"{cd.format_path(cd.submitted_directory, '*', assignment)}")
@@ -543,7 +438,7 @@ def similarity(course_dir: str | os.PathLike, assignment: str, *,
                 parts = list(Path(os.path.relpath(folder, root)).parts) + [name]
                 data = read_below(root, parts, DEFAULT_LIMITS.file_bytes)
                 prefix = f"{Path(name).stem}/" if several else ""
-                got.update({prefix + g: s for g, s in answers_in(_cells(data, name)).items()})
+                got.update({prefix + g: s for g, s in answers_in(cells_of(data, name)).items()})
         except SubmissionFileError as exc:
             unreadable[student] = str(exc)
             continue

@@ -103,7 +103,15 @@ def _atomic(path: str, text: str) -> None:
 
 # --- the summary --------------------------------------------------------------------
 
+def _plain(text: str) -> str:
+    """``text`` without control characters (a folder name can hold a terminal's escape
+    sequences)."""
+    return "".join(ch if ch.isprintable() or ch == "\n" else f"\\x{ord(ch):02x}"
+                   for ch in text)
+
+
 def summary(report: Report, written: tuple[str, str] | None = None) -> str:
+    """What the report found, a line each, for the terminal."""
     lines = [f"Similarity of {report.assignment}: {len(report.students)} submissions read"
              f"{f', {len(report.unreadable)} unreadable' if report.unreadable else ''}; "
              f"{len(report.pairs)} pairs at or above {report.threshold:g}, "
@@ -118,7 +126,7 @@ def summary(report: Report, written: tuple[str, str] | None = None) -> str:
         lines.append(f"  pair {p.score:4.2f}    {p.question}: {p.student} ~ {p.other}{first}")
     if written:
         lines.append(f"Report: {written[0]}, {written[1]} (no grade was changed)")
-    return "\n".join(lines)
+    return _plain("\n".join(lines))
 
 
 # --- the CSV --------------------------------------------------------------------------
