@@ -1056,12 +1056,37 @@ CYCLE = [
 #: Which answers each honest student leaves as released (not everyone finishes).
 UNANSWERED = {3: {"cycle"}, 9: {"on_top_of"}, 14: {"sequence"}}
 
+#: The students who also made a plan of their own: the figure, which of its plans that
+#: the library accepts, and the comment they wrote above it.
+PLANS = {0: ("chair", 0, "my chair, found by trying"), 1: ("chair", 1, "chair, T on top"),
+         2: ("tower", 0, "a low tower"), 5: ("snake", 0, "the snake from the list"),
+         7: ("castle", 0, "castle with two towers")}
+
+
+def honest_plan(figure: str, which: int, comment: str) -> str:
+    """``my_plan`` of a student: one of the figure's solutions that the library checks."""
+    from somabot.assembly import exact_cover
+    from somabot.assembly.figures import Plan, builtin_figure, format_plan
+    from somabot.grading.plans import plan_faults
+
+    good = []
+    for sol in exact_cover.iter_solutions(builtin_figure(figure)):
+        text = format_plan(Plan(figure, dict(sol)))
+        if not plan_faults(text):
+            good.append(text)
+            if len(good) > which:
+                return f'my_plan = """\n; {comment}\n{text}"""\n'
+    raise LookupError(figure)
+
 
 def honest_answers(k: int) -> dict[str, str]:
     """Student ``k``'s answer cells (grade id -> source), 0 <= k < 16."""
     answers = {"on_top_of": ON_TOP_OF[k], "sequence": SEQUENCE[k], "cycle": CYCLE[k]}
-    return {gid: textwrap.dedent(src).strip() + "\n" for gid, src in answers.items()
-            if gid not in UNANSWERED.get(k, ())}
+    answers = {gid: textwrap.dedent(src).strip() + "\n" for gid, src in answers.items()
+               if gid not in UNANSWERED.get(k, ())}
+    if k in PLANS:
+        answers["my_plan"] = honest_plan(*PLANS[k])
+    return answers
 
 
 # --- the planted cases --------------------------------------------------------------
@@ -1182,6 +1207,12 @@ def find_cycle(vertices, edges):
 def shared_pair() -> tuple[dict[str, str], dict[str, str]]:
     """Two students with one answer in common (the cycle), the rest left unanswered."""
     return {"cycle": SHARED_FIRST}, {"cycle": SHARED_SECOND}
+
+
+def value_copied(solution_plan: str) -> dict[str, str]:
+    """The public solution's plan (a value answer) with a comment of the student's own."""
+    lines = [line for line in solution_plan.split("\n") if not line.startswith(";")]
+    return {"my_plan": "\n".join(lines).replace('"""\n', '"""\n; my own chair\n', 1)}
 
 
 def base64_blob(solution_sequence: str) -> dict[str, str]:

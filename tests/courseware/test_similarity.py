@@ -41,7 +41,8 @@ from somabot.grading import carried_text, core, similarity, similarity_report  #
 
 ASSIGNMENT = "unit3-assembly"
 HONEST = [f"student{k + 1:02d}" for k in range(16)]
-PLANTED = {"pasted_graphlib", "copied_library", "shares_a", "shares_b", "base64_blob"}
+PLANTED = {"pasted_graphlib", "copied_library", "shares_a", "shares_b", "base64_blob",
+           "copied_plan"}
 #: Two submissions that cannot be read: a notebook that is not UTF-8 (its student id
 #: made to look like a spreadsheet formula) and a notebook that is a link.
 BAD_BYTES, LINKED = "=2+3", "symlinked"
@@ -56,7 +57,7 @@ def _submit(course: Path, student: str, nb) -> Path:
 
 
 def build_class(root: Path) -> Path:
-    """A course with 21 readable submissions of unit 3 and 2 unreadable ones."""
+    """A course with 22 readable submissions of unit 3 and 2 unreadable ones."""
     course = make_course(root)
     release = read(REPO / "exercises" / ASSIGNMENT / f"{ASSIGNMENT}.ipynb")
     solutions = course.parent / "solutions" / ASSIGNMENT / f"{ASSIGNMENT}.ipynb"
@@ -69,6 +70,8 @@ def build_class(root: Path) -> Path:
     _submit(course, "shares_b", with_answers(release, second))
     blob = klass.base64_blob(solution_source(read(solutions), "sequence"))
     _submit(course, "base64_blob", with_answers(release, blob))
+    plan = klass.value_copied(solution_source(read(solutions), "my_plan"))
+    _submit(course, "copied_plan", with_answers(release, plan))
     bad = _submit(course, BAD_BYTES, release)
     bad.write_bytes(bad.read_bytes().replace(b"YOUR CODE HERE", b"YOUR \xff CODE"))
     link = course / "submitted" / LINKED / ASSIGNMENT / f"{ASSIGNMENT}.ipynb"
@@ -115,6 +118,9 @@ def test_the_report_names_exactly_the_planted_cases(report):
     blob = _pairs(report, "base64_blob")
     assert "public solutions: sequence" in blob
     assert any(o.startswith("networkx: networkx.algorithms.dag.") for o in blob)
+    # a value answer: the public solution's plan, compared as text
+    plan = _pairs(report, "copied_plan")
+    assert list(plan) == [f"public solutions: my_plan {similarity.STRINGS}"], list(plan)
 
 
 def test_honest_answers_are_all_compared_and_stay_below_the_threshold(report, low):

@@ -40,6 +40,9 @@ LONG_LITERAL = 2000
 MAX_TEXT = 2_000_000
 #: At most this many files of a zip are read.
 MAX_MEMBERS = 200
+#: A string of plain text at least this long is an answer's value (a plan, a program),
+#: compared as text.
+MIN_WORDS = 24
 
 _BASE64 = re.compile(r"[A-Za-z0-9+/\-_=\s]+")
 
@@ -68,6 +71,9 @@ class Carried:
     #: kept: what is compared of the cell itself (a tokeniser makes one token of a
     #: string, but one per escape sequence in it)
     shown: str = ""
+    #: (line, text) of the cell's strings of plain text: a value answer's content, which
+    #: a code tokeniser reduces to one token
+    words: list[tuple[int, str]] = field(default_factory=list)
 
     def add_text(self, label: str, text: str) -> None:
         room = MAX_TEXT - sum(len(t) for _, t in self.texts)
@@ -125,9 +131,13 @@ def examine(source: str) -> Carried:
         elif isinstance(node, ast.Constant) and isinstance(node.value, (str, bytes)):
             if node.value in RUNS_TEXT or node.value in TEXT_MODULES:
                 found.signals.append(Signal(line, f"names {node.value!r} in a string"))
-            _literal(node.value, line, len(source), found)
-            if len(node.value) >= MIN_LITERAL and id(node) not in inner:
+            kind = _literal(node.value, line, len(source), found)
+            if id(node) in inner:
+                continue
+            if len(node.value) >= MIN_LITERAL:
                 spans.append(node)
+            if kind is None and isinstance(node.value, str) and len(node.value) >= MIN_WORDS:
+                found.words.append((line, node.value))
     found.shown = _collapse(source, spans)
     found.signals.sort(key=lambda s: s.line)
     return found
@@ -167,25 +177,28 @@ def _root(name: object) -> str:
     return name.split(".")[0] if isinstance(name, str) else ""
 
 
-def _literal(value: str | bytes, line: int, cell_size: int, found: Carried) -> None:
+def _literal(value: str | bytes, line: int, cell_size: int, found: Carried) -> str | None:
+    """Look into a long literal; what it is ("bytes", "base64", "code") or None."""
     if len(value) < MIN_LITERAL:
-        return
+        return None
     size = f"a string literal of {len(value):,} characters"
     if isinstance(value, bytes):
         kind = _unpack(value, f"the bytes at line {line}", found)
         found.signals.append(Signal(line, f"{size} of bytes ({kind})"))
-        return
+        return "bytes"
     raw = _base64(value)
     if raw is not None:
         kind = _unpack(raw, f"the base64 text at line {line}", found)
         found.signals.append(Signal(line, f"{size} is base64 of {kind}"))
-        return
+        return "base64"
     if _is_code(value):
         found.add_text(f"Python source in the string literal at line {line}", value)
         found.signals.append(Signal(line, f"{size} holds Python source"))
-    elif len(value) >= LONG_LITERAL:
+        return "code"
+    if len(value) >= LONG_LITERAL:
         share = len(value) / max(cell_size, 1)
         found.signals.append(Signal(line, f"{size} ({share:.0%} of the cell)"))
+    return None
 
 
 def _is_code(text: str) -> bool:

@@ -106,6 +106,8 @@ COMMON_SHARE = 0.25
 COMMON_MIN = 3
 #: The pseudo-question of a student's whole answer text.
 ALL_ANSWERS = "all answers"
+#: Said after an answer cell's id: the text of its strings (a value answer).
+STRINGS = "(its strings as text)"
 
 
 @dataclass
@@ -117,6 +119,7 @@ class Text:
     #: (label, first line of the part in ``text``, that line's number in its own file)
     parts: list[tuple[str, int, int]] = field(default_factory=list)
     newlines: list[int] | None = field(default=None, repr=False)  #: where its lines end
+    raw: bool = False  #: compared character by character, not as tokenised code
     print: object = field(default=None, repr=False)  #: its copydetect fingerprint
 
     def where(self, first: int, last: int) -> str:
@@ -180,20 +183,19 @@ class Report:
     questions: list[Question]
     pairs: list[Pair]
     flags: list[Flag]
-    #: question -> {"answers": n, "highest_unreported": best score below the threshold}
+    #: compared text (an answer cell, its strings, all answers) -> question_id,
+    #: known_sources, answers (how many were compared), common_fingerprints,
+    #: highest_unreported (the best score of a pair not reported)
     stats: dict[str, dict]
     texts: dict[tuple[str, str], Text] = field(default_factory=dict, repr=False)
+    missing_sources: list[str] = field(default_factory=list)  #: not in this environment
 
     def to_dict(self) -> dict:
         return {"assignment": self.assignment, "course": self.course,
                 "threshold": self.threshold, "tool": tool_name(),
                 "students": self.students, "unreadable": self.unreadable,
-                "questions": [{"question": q.key, "question_id": q.qid,
-                               "known_sources": list(KNOWN_SOURCES.get(q.qid, ())),
-                               **self.stats.get(q.key, {})}
-                              for q in self.questions]
-                + [{"question": ALL_ANSWERS, "question_id": None, "known_sources": [],
-                    **self.stats.get(ALL_ANSWERS, {})}],
+                "questions": [{"question": k, **v} for k, v in self.stats.items()],
+                "missing_sources": self.missing_sources,
                 "pairs": [p.to_dict() for p in self.pairs],
                 "flags": [f.to_dict() for f in self.flags]}
 
@@ -253,17 +255,17 @@ def _short(path: str) -> str:
 
 # --- fingerprints and matches -----------------------------------------------------------
 
-def _fingerprint(text: str):
+def _fingerprint(text: str, *, raw: bool = False):
     from copydetect import CodeFingerprint
 
-    return CodeFingerprint("answer.py", NOISE, WINDOW, language="python",
+    return CodeFingerprint("answer.py", NOISE, WINDOW, language="python", filter=not raw,
                            fp=io.StringIO(text))
 
 
 def _print(t: Text):
     """``t``'s fingerprint, made once."""
     if t.print is None:
-        t.print = _fingerprint(t.text)
+        t.print = _fingerprint(t.text, raw=t.raw)
     return t.print
 
 
@@ -344,7 +346,9 @@ def _newlines(t: Text) -> list[int]:
 
 # --- one question ---------------------------------------------------------------------
 
-def _student_text(student: str, source: str) -> tuple[Text, list[Signal]]:
+def _student_text(student: str, source: str) -> tuple[Text, Text | None, list[Signal]]:
+    """What is compared of one answer cell: its code (with any code found in its
+    strings), the text of its strings (a value answer), and its signals."""
     carried = examine(source)
     t = Text(student, carried.shown, [("cell", 1, 1)])
     for label, text in carried.texts:
@@ -352,7 +356,20 @@ def _student_text(student: str, source: str) -> tuple[Text, list[Signal]]:
         start = t.text.count("\n") + 3
         t.text += f"\n{header}\n{text}"
         t.parts.append((label, start, 1))
-    return t, carried.signals
+    return t, _words_text(student, carried.words), carried.signals
+
+
+def _words_text(owner: str, words: list[tuple[int, str]]) -> Text | None:
+    """The cell's strings of plain text, one after the other, each line's spacing made
+    uniform, numbered by the cell's lines: compared character by character."""
+    if not words:
+        return None
+    t = Text(owner, "", [], raw=True)
+    for line, value in words:
+        t.parts.append(("cell", t.text.count("\n") + 1 + bool(t.text), line))
+        t.text += ("\n" if t.text else "") + "\n".join(" ".join(x.split())
+                                                      for x in value.split("\n"))
+    return t
 
 
 def _compare_question(key: str, qid: str | None, answers: dict[str, Text],
@@ -383,7 +400,8 @@ def _compare_question(key: str, qid: str | None, answers: dict[str, Text],
                 shares, matched, blocks = found
                 pair = Pair(key, qid, s, o, "student", max(shares), shares, matched, blocks)
                 below = _keep(pair, pairs, threshold, below, answers[s], answers[o])
-    stats[key] = {"answers": len(prints), "common_fingerprints": len(common),
+    stats[key] = {"question_id": qid, "known_sources": [src.owner for src in sources],
+                  "answers": len(prints), "common_fingerprints": len(common),
                   "highest_unreported": round(below, 3)}
     return pairs
 
@@ -446,29 +464,54 @@ def similarity(course_dir: str | os.PathLike, assignment: str, *,
     return _compare(root, assignment, threshold, questions, answers, unreadable)
 
 
+def _sources(q: Question, missing: list[str]) -> list[Text]:
+    """The known sources of ``q`` and the public solution's answer; a source this
+    environment lacks (another networkx) is named in ``missing``, not fatal."""
+    found = []
+    for spec in KNOWN_SOURCES.get(q.qid, ()):
+        try:
+            found.append(known_source(spec))
+        except (InputError, OSError, SyntaxError, ImportError) as exc:
+            missing.append(str(exc))
+    if q.solution.strip():
+        found.append(Text(f"public solutions: {q.key}", q.solution, [("cell", 1, 1)]))
+    return found
+
+
 def _compare(root: str, assignment: str, threshold: float, questions: list[Question],
              answers: dict[str, dict[str, str]], unreadable: dict[str, str]) -> Report:
     texts: dict[tuple[str, str], Text] = {}
+    words: dict[tuple[str, str], Text] = {}
     flags: list[Flag] = []
     for student, cells in sorted(answers.items()):
         for gid, source in cells.items():
-            t, signals = _student_text(student, source)
-            texts[(student, gid)] = t
+            texts[(student, gid)], w, signals = _student_text(student, source)
+            if w is not None:
+                words[(student, gid)] = w
             if signals:
                 flags.append(Flag(student, gid, signals))
     pairs: list[Pair] = []
     stats: dict[str, dict] = {}
+    missing: list[str] = []
     unanswered: set[tuple[str, str]] = set()  # a cell as released: left out of the whole
     for q in questions:
-        sources = [known_source(spec) for spec in KNOWN_SOURCES.get(q.qid, ())]
-        if q.solution.strip():
-            sources.append(Text(f"public solutions: {q.key}", q.solution, [("cell", 1, 1)]))
+        sources = _sources(q, missing)
         for src in sources:
             texts[(src.owner, q.key)] = src
         mine = {s: texts[(s, q.key)] for s in answers if (s, q.key) in texts}
         pairs += _compare_question(q.key, q.qid, mine, sources, q.given, threshold, stats)
         given = _fingerprint(q.given).hashes
         unanswered |= {(s, q.key) for s, t in mine.items() if not _print(t).hashes - given}
+        said = {s: t for (s, g), t in words.items() if g == q.key}
+        if said:  # a value answer's text (a plan, a program): compared as text
+            key = f"{q.key} {STRINGS}"
+            theirs = _words_text(f"public solutions: {key}", examine(q.solution).words)
+            for t in said.values():
+                texts[(t.owner, key)] = t
+            if theirs is not None:
+                texts[(theirs.owner, key)] = theirs
+            pairs += _compare_question(key, q.qid, said, [theirs] if theirs else [], "",
+                                       threshold, stats)
     whole = {s: _joined(s, [(g, texts[(s, g)]) for g in cells if (s, g) not in unanswered])
              for s, cells in answers.items()}
     solutions = _joined("public solutions: all answers",
@@ -478,10 +521,10 @@ def _compare(root: str, assignment: str, threshold: float, questions: list[Quest
     texts[(solutions.owner, ALL_ANSWERS)] = solutions
     given = "\n".join(q.given for q in questions)
     pairs += _compare_question(ALL_ANSWERS, None, whole, [solutions], given, threshold, stats)
-    order = {q.key: k for k, q in enumerate(questions)}
-    pairs.sort(key=lambda p: (order.get(p.question, len(order)), -p.score))
+    order = {key: k for k, key in enumerate(stats)}
+    pairs.sort(key=lambda p: (order[p.question], -p.score))
     return Report(assignment, root, threshold, sorted(answers), dict(sorted(unreadable.items())),
-                  questions, pairs, flags, stats, texts)
+                  questions, pairs, flags, stats, texts, sorted(set(missing)))
 
 
 def _joined(owner: str, answers: list[tuple[str, Text]]) -> Text:

@@ -24,7 +24,7 @@ import tempfile
 from datetime import UTC, datetime
 
 from somabot.errors import InputError
-from somabot.grading.similarity import ALL_ANSWERS, KNOWN_SOURCES, Pair, Report, Text, tool_name
+from somabot.grading.similarity import Pair, Report, Text, tool_name
 
 #: In the first lines of every file this module writes: what may be replaced without --force.
 HTML_MARKER = "<!-- somabot: similarity report -->"
@@ -118,6 +118,8 @@ def summary(report: Report, written: tuple[str, str] | None = None) -> str:
              f"{len(report.flags)} answers carrying code as text ({tool_name()})"]
     for student, why in report.unreadable.items():
         lines.append(f"  unreadable   {student}: {why}")
+    for why in report.missing_sources:
+        lines.append(f"  not compared {why}")
     for f in report.flags:
         lines.append(f"  as text      {f.student}, answer {f.question}: "
                      + "; ".join(str(s) for s in f.signals))
@@ -245,19 +247,20 @@ def _pairs_table(report: Report) -> list[str]:
 
 def _questions(report: Report) -> list[str]:
     rows = []
-    for key, qid in [(q.key, q.qid) for q in report.questions] + [(ALL_ANSWERS, None)]:
-        st = report.stats.get(key, {})
-        known = ", ".join(KNOWN_SOURCES.get(qid, ())) or "-"
-        rows.append(f"<tr><td>{_e(key)}</td><td>{_e(qid or '-')}</td>"
+    for key, st in report.stats.items():
+        known = ", ".join(st.get("known_sources", ())) or "-"
+        rows.append(f"<tr><td>{_e(key)}</td><td>{_e(st.get('question_id') or '-')}</td>"
                     f'<td class="num">{st.get("answers", 0)}</td>'
                     f'<td class="num">{st.get("common_fingerprints", 0)}</td>'
                     f'<td class="num">{st.get("highest_unreported", 0):.2f}</td>'
                     f"<td>{_e(known)}</td></tr>")
-    return ["<h2>Questions</h2>",
-            "<table><tr><th>answer cell</th><th>question</th><th>answers compared</th>"
+    missing = "".join(f"<li>{_e(m)}</li>" for m in report.missing_sources)
+    return ["<h2>What was compared</h2>",
+            "<table><tr><th>answer</th><th>question</th><th>answers compared</th>"
             "<th>common fingerprints</th><th>highest score not reported</th>"
-            "<th>known sources (besides the public solutions)</th></tr>"
-            + "".join(rows) + "</table>"]
+            "<th>compared with</th></tr>" + "".join(rows) + "</table>"
+            + (f"<p>Known sources not found here (not compared):</p><ul>{missing}</ul>"
+               if missing else "")]
 
 
 def _pair_section(report: Report, k: int, p: Pair) -> list[str]:
