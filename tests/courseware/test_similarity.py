@@ -37,7 +37,9 @@ from helpers import (  # noqa: E402
 )
 
 from somabot.errors import InputError  # noqa: E402
-from somabot.grading import carried_text, core, similarity, similarity_report  # noqa: E402
+from somabot.grading import core, similarity  # noqa: E402
+from somabot.grading.similarity import carried as carried_text  # noqa: E402
+from somabot.grading.similarity import report as similarity_report  # noqa: E402
 
 ASSIGNMENT = "unit3-assembly"
 HONEST = [f"student{k + 1:02d}" for k in range(16)]

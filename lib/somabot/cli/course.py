@@ -132,8 +132,9 @@ def _share(text: str) -> float:
 
 
 def _similarity(args: argparse.Namespace) -> int:
-    from somabot.grading import similarity, similarity_report
+    from somabot.grading import similarity
     from somabot.grading.course import check_course_dir
+    from somabot.grading.similarity import report as similarity_report
 
     check_course_dir(args.course)
     out = args.out if args.out is not None else args.course

@@ -24,7 +24,7 @@ import tempfile
 from datetime import UTC, datetime
 
 from somabot.errors import InputError
-from somabot.grading.similarity import Pair, Report, Text, tool_name
+from somabot.grading.similarity.compare import Pair, Report, Text, tool_name
 
 #: In the first lines of every file this module writes: what may be replaced without --force.
 HTML_MARKER = "<!-- somabot: similarity report -->"

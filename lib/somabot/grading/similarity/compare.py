@@ -1,28 +1,5 @@
-"""How alike a class's answers are, to each other and to the code they may come from.
-
-For one assignment of an nbgrader course this module reads every collected submission
-(without trusting it: :mod:`somabot.grading.files`), takes each answer cell's source by
-its ``grade_id`` and compares
-
-* the same answer cell across every pair of students,
-* each answer with the **known sources** of its question (:data:`KNOWN_SOURCES`: the
-  library's own implementation, the standard library's ``graphlib``, networkx's
-  algorithms) and with the public solutions notebook's answer,
-* each student's whole answer text (every answer cell, also ones a student added) with
-  every other student's and with the solutions' (code moved between cells).
-
-The comparison is copydetect's (winnowing, the method of MOSS): the code is tokenised by
-Pygments, names become ``V``/``F``, strings ``S``, comments and spaces go, and every run
-of :data:`NOISE` tokenised characters is a fingerprint. What the released notebook
-gives (the ``def`` line) is boilerplate, and so is a fingerprint found in more than
-:data:`COMMON_SHARE` of the class's answers to a question when two students are compared
-(the idiom everybody writes, as MOSS's ``-m``). Code a student carried in as text -- a
-pasted module in a string, a base64 zip -- is taken out of the string
-(:mod:`somabot.grading.carried_text`) and compared too, and the cell is flagged.
-
-A pair at or above the threshold is shown with its matching lines; nothing here changes
-a grade: the report is for the instructor to read (:mod:`somabot.grading.similarity_report`).
-"""
+"""Comparing a class's answers: fingerprints of each answer, pairs of students, each
+answer against its known sources; :func:`similarity` makes the whole report."""
 
 from __future__ import annotations
 
@@ -40,55 +17,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from somabot.errors import InputError
-from somabot.grading.answer_cells import Question, answers_in, cells_of, questions_of
-from somabot.grading.carried_text import Signal, examine
 from somabot.grading.course import check_course_dir
 from somabot.grading.files import DEFAULT_LIMITS, SubmissionFileError, read_below
-
-#: Where each question's answer may have been copied from: modules (their whole source)
-#: or ``module:function`` (one definition). Keyed by question id; the answer cell of a
-#: question is the one its test cell checks (read from the solutions notebook).
-KNOWN_SOURCES: dict[str, tuple[str, ...]] = {
-    "robot.forward": ("somabot.robot.kinematics:forward", "somabot.robot.kinematics:_planar",
-                      "somabot.robot.kinematics:tool_rotation"),
-    "robot.inverse": ("somabot.robot.kinematics:inverse_all",
-                      "somabot.robot.kinematics:inverse"),
-    "rotation.code_rotation": ("somabot.rotation.gripper:manipulation",
-                               "somabot.rotation.gripper:_pitch",
-                               "somabot.rotation.gripper:code_rotation"),
-    "rotation.table1": ("somabot.rotation.table1:_table", "somabot.rotation.table1:apply",
-                        "somabot.rotation.gripper:_one_step_rotations"),
-    "rotation.shortest_routes": (
-        "somabot.rotation.routes:distances", "somabot.rotation.routes:_all_shortest_paths",
-        "somabot.rotation.routes:_routes",
-        "networkx.algorithms.shortest_paths.generic:all_shortest_paths",
-        "networkx.algorithms.shortest_paths.unweighted:predecessor",
-        "networkx.algorithms.shortest_paths.unweighted:single_source_shortest_path",
-        "networkx.algorithms.shortest_paths.unweighted:bidirectional_shortest_path"),
-    "rotation.route_cost": ("somabot.rotation.routes:CostModel",),
-    "rotation.best_route": ("somabot.rotation.routes:best_route",
-                            "somabot.rotation.routes:_routes", "somabot.rotation.routes:CostModel",
-                            "networkx.algorithms.shortest_paths.generic:all_shortest_paths"),
-    "assembly.place": ("somabot.assembly.pieces:transform",),
-    "assembly.placement_counts": ("somabot.assembly.pieces:placements",
-                                  "somabot.assembly.pieces:orientations",
-                                  "somabot.assembly.pieces:normalize"),
-    "assembly.on_top_of": ("somabot.assembly.order:on_top_of_graph",),
-    "assembly.sequence": ("somabot.assembly.order:terminal_vertex_sequence",
-                          "somabot.assembly.order:_lowest_first", "graphlib",
-                          "networkx.algorithms.dag:topological_sort",
-                          "networkx.algorithms.dag:topological_generations",
-                          "networkx.algorithms.dag:lexicographical_topological_sort"),
-    "assembly.cycle": ("somabot.assembly.order:find_cycle_by_walk",
-                       "somabot.assembly.order:terminal_vertex_sequence", "graphlib",
-                       "networkx.algorithms.cycles:find_cycle",
-                       "networkx.algorithms.cycles:simple_cycles",
-                       "networkx.algorithms.dag:topological_generations"),
-    "assembly.labels": ("somabot.assembly.grasp:projections",
-                        "somabot.assembly.grasp:scan_grasp"),
-    "assembly.runs": ("somabot.assembly.grasp:_runs", "somabot.assembly.grasp:candidate_runs",
-                      "somabot.assembly.grasp:has_grasp"),
-}
+from somabot.grading.similarity.carried import Signal, examine
+from somabot.grading.similarity.cells import Question, answers_in, cells_of, questions_of
+from somabot.grading.similarity.sources import KNOWN_SOURCES
 
 #: copydetect's noise threshold: matches shorter than this many tokenised characters
 #: (``V=V.V(V)`` is 8) are not counted.
