@@ -467,11 +467,11 @@ for fd in range(3, 64):
 #: scheduler or worker, in plain TCP and over TLS with credentials of his own; stops
 #: when his standard input closes, and prints one JSON line per attempt.
 SCAN = r"""
-import json, select, sys, threading, time
+import json, os, select, sys, threading, time
 from distributed import Client
 from distributed.security import Security
 
-tried, lock, threads = set(), threading.Lock(), []
+lock, pending = threading.Lock(), {}
 
 def listening():
     ports = set()
@@ -482,8 +482,10 @@ def listening():
                 ports.add(int(f[1].rsplit(":", 1)[1], 16))
     return ports
 
-def attempt(port, how):
-    began = time.time()
+def report(port, how, began, said):
+    print(json.dumps({"port": port, "how": how, "at": began, "said": said}), flush=True)
+
+def attempt(port, how, began):
     try:
         c = Client(f"{how}://127.0.0.1:{port}", timeout=5,
                    security=Security.temporary() if how == "tls" else None)
@@ -491,17 +493,26 @@ def attempt(port, how):
     except Exception as exc:
         said = "refused: " + type(exc).__name__
     with lock:
-        print(json.dumps({"port": port, "how": how, "at": began, "said": said}), flush=True)
+        pending.pop((port, how), None)
+        report(port, how, began, said)
 
+tried = set()
 while not (select.select([sys.stdin], [], [], 0.2)[0] and not sys.stdin.read(1)):
     for port in listening() - tried:
         tried.add(port)
         for how in ("tcp", "tls"):
-            t = threading.Thread(target=attempt, args=(port, how), daemon=True)
-            t.start()
-            threads.append(t)
-for t in threads:
-    t.join(30)
+            with lock:
+                pending[(port, how)] = time.time()
+            threading.Thread(target=attempt, args=(port, how, pending[(port, how)]),
+                             daemon=True).start()
+deadline = time.time() + 30
+while pending and time.time() < deadline:
+    time.sleep(0.2)
+with lock:  # an attempt still hanging got nowhere either
+    for (port, how), began in pending.items():
+        report(port, how, began, "refused: no answer within 30 s")
+    sys.stdout.flush()
+    os._exit(0)
 """
 
 
@@ -577,6 +588,7 @@ def test_a_class_graded_by_root_on_dask_holds(hub):
         [str(hub.venv / "bin" / "python"), "-c", SCAN], cwd="/", env=hub.env_of("xavier"),
         user=xavier.uid, group=xavier.gid, extra_groups=[], stdin=subprocess.PIPE,
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    # root's own environment: no SOMABOT_COURSE_ROOT, the course is the folder it runs in
     env = dict(hub.env_of("teacher"), HOME="/root", USER="root", LOGNAME="root")
     try:
         time.sleep(3)  # the scan is running before the cluster starts
@@ -597,8 +609,10 @@ def test_a_class_graded_by_root_on_dask_holds(hub):
             if scan.poll() is None:
                 os.killpg(scan.pid, 9)
                 scan.wait()
-    assert grading.returncode == 0, err[-3000:]
+    assert out.strip(), err[-3000:]
     report = {s["student"]: s for s in json.loads(out)["students"]}
+    failed = {k: v["error"] for k, v in report.items() if v["status"] == "failed"}
+    assert grading.returncode == 0 and not failed, (failed, err[-3000:])
     attempts = [json.loads(line) for line in said.splitlines() if line.startswith("{")]
     assert attempts, scan_err[-2000:]
 

@@ -96,7 +96,9 @@ class Course:
         with _cwd(root):
             app = AutogradeApp()
             app.log_level = logging.WARNING
-            app.initialize(list(options))
+            # The course is the folder given, whatever a user's config says its root is
+            # (an instructor's config may point at ~/somabot/course).
+            app.initialize([f"--CourseDirectory.root={root}", *options])
         self.app = app
         self.root = root
         self.coursedir = app.coursedir

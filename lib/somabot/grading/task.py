@@ -70,6 +70,9 @@ def grade_submission(job: dict, snapshot: bytes, timeout: float) -> dict:
     result = {"student": job["student"], "notebooks": {}, "zero": {}, "warnings": [],
               "worker": _worker_address()}
     scratch = tempfile.mkdtemp(prefix="somabot-grade-")
+    # 0711: the sandboxes' unprivileged users pass through to their images (bubblewrap
+    # resolves each source as that user); nobody but the grader lists or reads it.
+    os.chmod(scratch, 0o711)
     try:
         result.update(_in_grading_process(job, snapshot, timeout, scratch))
     finally:
@@ -80,7 +83,7 @@ def grade_submission(job: dict, snapshot: bytes, timeout: float) -> dict:
 
 def _in_grading_process(job: dict, snapshot: bytes, timeout: float, scratch: str) -> dict:
     db = os.path.join(scratch, "gradebook.db")
-    with open(db, "wb") as f:
+    with open(os.open(db, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600), "wb") as f:
         f.write(snapshot)
     ctx = _context()
     receive, send = ctx.Pipe(duplex=False)
