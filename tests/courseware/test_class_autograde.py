@@ -19,6 +19,7 @@ import signal
 import sqlite3
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -283,9 +284,15 @@ def test_one_submission_outlasting_the_timeout_costs_only_itself(tmp_path):
                  "solution")}
     assert len(loops) >= 8
     submit(course, A, "hang", with_answers(solution, loops))
-    tmp = tmp_path / "tmp"  # every temporary file of the run, and only those
-    tmp.mkdir()
-    code, data, err = autograde(course, "--timeout", "90", tmpdir=tmp)
+    # every temporary file of the run, and only those (a folder others can pass through,
+    # as /tmp is: the sandboxes' throwaway users reach their images through it)
+    tmp = Path(tempfile.mkdtemp(prefix="somabot-test-tmp-"))
+    tmp.chmod(0o755)
+    try:
+        code, data, err = autograde(course, "--timeout", "90", tmpdir=tmp)
+        left = [p for p in tmp.rglob("*") if "dask-scratch-space" not in p.parts]
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
     assert code == 0, err[-3000:]
     result = by_student(data)
     assert result["good"]["status"] == "graded" and result["good"]["score"] == 20
@@ -294,7 +301,6 @@ def test_one_submission_outlasting_the_timeout_costs_only_itself(tmp_path):
     assert all(s == 0 for s, _ in scores(course, A, "hang").values())
     outputs = cell_outputs(course, "hang")
     assert all("longer than 90 s" in o[0]["evalue"] for o in outputs.values()), outputs
-    left = [p for p in tmp.rglob("*") if "dask-scratch-space" not in p.parts]
     assert not left, f"the run left temporary files: {left}"
 
 

@@ -231,6 +231,26 @@ def test_a_loop_at_a_cells_top_level_loses_that_cell_only(sandbox):
     assert _results(out)[0]["value"] == 3
 
 
+@needs_sandbox
+@pytest.mark.skipif(__import__("os").geteuid() != 0, reason="the throwaway uid is root's")
+def test_a_tmpdir_the_sandboxs_user_cannot_pass_is_not_used(tmp_path, monkeypatch):
+    """As root, a TMPDIR inside a closed folder (a 0700 home) would hide the sandbox's
+    image from its throwaway user: the image goes to /tmp instead, and grading works."""
+    import tempfile
+
+    from somabot.grading.sandbox.image import temporary_parent
+
+    closed = tmp_path / "closed"
+    closed.mkdir(mode=0o700)
+    (closed / "tmp").mkdir(mode=0o777)
+    monkeypatch.setattr(tempfile, "tempdir", str(closed / "tmp"))
+    assert temporary_parent() == "/tmp"
+    with Sandbox(Limits(wall_seconds=30)) as box:
+        assert str(box.root).startswith("/tmp/")
+        out = _run(box, "def f(x):\n    return x + 1\n")
+    assert _results(out)[0]["value"] == 2
+
+
 def test_unsafe_grading_runs_the_same_runner_without_the_sandbox():
     """... and, graded as root, as a throwaway uid: it cannot write what root owns."""
     import os

@@ -450,17 +450,21 @@ from somabot.robot.kinematics import tool_pose
 """
 
 #: wanda: lines forged on the referee's report channel (the runner's pipe, found among
-#: her process's descriptors): a huge one, an unhashable case, a deep one, a claim of
-#: full marks; she defines no tool_pose. Her other answers are honest.
+#: her process's descriptors) when her tool_pose is called: a huge one, an unhashable
+#: case, a deep one, a claim of a right value. Her other answers are honest.
 FORGE = """
 import os
-for fd in range(3, 64):
-    try:
-        os.write(fd, b'{"case": [0], "cpu": 0, "value": 1}\\n')
-        os.write(fd, b'{"start": 0}\\n' + b'{"case": 0, "cpu": 0, "value": "' + b"x" * 4_000_000
-                 + b'"}\\n' + b"[" * 100_000 + b"\\n" + b'{"done": true}\\n')
-    except OSError:
-        pass
+
+def tool_pose(joints):
+    for fd in range(3, 64):
+        try:
+            os.write(fd, b'{"case": [0], "cpu": 0, "value": 1}\\n')
+            os.write(fd, b'{"start": 0}\\n' + b'{"case": 0, "cpu": 0, "value": "'
+                     + b"x" * 4_000_000 + b'"}\\n' + b"[" * 100_000 + b"\\n"
+                     + b'{"done": true}\\n')
+        except OSError:
+            pass
+    return [0.0, 0.0, 0.0, 0.0, 0.0]
 """
 
 #: xavier: while the class is graded, every port anyone listens on, tried as a Dask

@@ -33,6 +33,8 @@ import signal
 import tempfile
 import time
 
+from somabot.grading.sandbox.image import temporary_parent
+
 #: Grading-process results: what ``grade_submission`` returns, in ``status``.
 GRADED, ZERO, FAILED = "graded", "zero", "failed"
 
@@ -69,7 +71,7 @@ def grade_submission(job: dict, snapshot: bytes, timeout: float) -> dict:
     began = time.perf_counter()
     result = {"student": job["student"], "notebooks": {}, "zero": {}, "warnings": [],
               "worker": _worker_address()}
-    scratch = tempfile.mkdtemp(prefix="somabot-grade-")
+    scratch = tempfile.mkdtemp(prefix="somabot-grade-", dir=temporary_parent())
     # 0711: the sandboxes' unprivileged users pass through to their images (bubblewrap
     # resolves each source as that user); nobody but the grader lists or reads it.
     os.chmod(scratch, 0o711)

@@ -30,6 +30,7 @@ from somabot.grading.sandbox.image import (
     masked_files,
     reachable,
     shared_libraries,
+    temporary_parent,
     unreadable_by_others,
 )
 from somabot.grading.sandbox.limits import DEFAULT_LIMITS, Limits, Outcome, SandboxUnavailable
@@ -131,7 +132,7 @@ class Sandbox:
                 raise SandboxUnavailable(f"unsafe grading cannot start: {why}")
         # 0711: the sandbox's user may pass through (bubblewrap resolves each source as
         # that user) but not list it; the parts inside are reached by name only.
-        self.root = Path(tempfile.mkdtemp(prefix="somabot-referee-"))
+        self.root = Path(tempfile.mkdtemp(prefix="somabot-referee-", dir=temporary_parent()))
         self.root.chmod(0o711)
         runner = self.root / "runner"
         runner.mkdir(mode=0o755)
@@ -182,7 +183,7 @@ class Sandbox:
         uid = throwaway_id() if os.geteuid() == 0 else None
         fds: list[int] = []
         drop = as_user(uid)
-        with tempfile.TemporaryDirectory(prefix="somabot-run-") as tmp:
+        with tempfile.TemporaryDirectory(prefix="somabot-run-", dir=temporary_parent()) as tmp:
             stdin = _sealed("somabot-request", json.dumps(full).encode())
             status_r = None
             try:

@@ -14,6 +14,7 @@ import stat
 import subprocess
 import sys
 import sysconfig
+import tempfile
 from pathlib import Path
 
 import numpy
@@ -95,6 +96,20 @@ def _walked(root: str, skip: set[str]):
             if stat.S_ISREG(os.lstat(path).st_mode):
                 yield path, 0o004
 
+
+
+def temporary_parent() -> str | None:
+    """Where the sandbox's images and scratch folders go: when grading runs as root, a
+    temporary folder its throwaway user can pass through (``TMPDIR`` if it can, else
+    ``/tmp`` or ``/var/tmp``: bubblewrap resolves every source as that user, and a
+    ``TMPDIR`` inside a closed home would hide them); else ``None``, tempfile's own."""
+    if os.geteuid() != 0:
+        return None
+    for folder in (tempfile.gettempdir(), "/tmp", "/var/tmp"):
+        if os.path.isdir(folder) and reachable(os.path.join(folder, "x")):
+            return folder
+    raise SandboxUnavailable("no temporary folder the sandbox's unprivileged user can pass "
+                             "through (TMPDIR, /tmp, /var/tmp): make /tmp world-searchable")
 
 
 def reachable(path: str) -> bool:
