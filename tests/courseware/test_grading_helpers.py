@@ -231,6 +231,26 @@ def test_a_loop_at_a_cells_top_level_loses_that_cell_only(sandbox):
     assert _results(out)[0]["value"] == 3
 
 
+@needs_sandbox
+@pytest.mark.skipif(__import__("os").geteuid() != 0, reason="the throwaway uid is root's")
+def test_a_tmpdir_the_sandboxs_user_cannot_pass_is_not_used(tmp_path, monkeypatch):
+    """As root, a TMPDIR inside a closed folder (a 0700 home) would hide the sandbox's
+    image from its throwaway user: the image goes to /tmp instead, and grading works."""
+    import tempfile
+
+    from somabot.grading.sandbox.image import temporary_parent
+
+    closed = tmp_path / "closed"
+    closed.mkdir(mode=0o700)
+    (closed / "tmp").mkdir(mode=0o777)
+    monkeypatch.setattr(tempfile, "tempdir", str(closed / "tmp"))
+    assert temporary_parent() == "/tmp"
+    with Sandbox(Limits(wall_seconds=30)) as box:
+        assert str(box.root).startswith("/tmp/")
+        out = _run(box, "def f(x):\n    return x + 1\n")
+    assert _results(out)[0]["value"] == 2
+
+
 def test_unsafe_grading_runs_the_same_runner_without_the_sandbox():
     """... and, graded as root, as a throwaway uid: it cannot write what root owns."""
     import os
@@ -250,7 +270,7 @@ def test_unsafe_grading_runs_the_same_runner_without_the_sandbox():
 
 
 def test_problem_names_a_bound_file_the_sandboxs_user_cannot_read(tmp_path):
-    from somabot.grading.sandbox import _unreadable
+    from somabot.grading.sandbox.image import unreadable as _unreadable
 
     (tmp_path / "pkg").mkdir()
     (tmp_path / "pkg" / "ok.py").write_text("")
@@ -486,7 +506,7 @@ def test_partial_credit_needs_most_cases_right_and_no_constant_answer():
 
 
 def test_runner_lines_the_referee_cannot_parse_are_skipped():
-    from somabot.grading.sandbox import _events
+    from somabot.grading.sandbox.report import parse_report as _events
 
     data = b'{"setup": "ok"}\nnoise\n' + b"[" * 100000 + b'\n[1]\n{"done": true}\n'
     assert _events(data) == ([{"setup": "ok"}, {"done": True}], 3)
