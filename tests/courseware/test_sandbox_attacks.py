@@ -343,7 +343,9 @@ def _run_all(box: Sandbox, x: dict) -> dict:
     out = {}
     for name, source in ATTACKS.items():
         o = box.run({"cells": [{"label": "answer cell 'attack'", "source": source}],
-                     "name": "f", "kind": "function", "cases": [x], "arguments": None}, Uses())
+                     "name": "f", "kind": "function", "cases": [x], "arguments": None,
+                      # the sandbox alone: its own walls, not built_code.py's refusals
+                      "refuse_built_code": False}, Uses())
         out[name] = {"events": o.events, "rejected": o.rejected, "stderr": o.stderr}
     return out
 

@@ -129,6 +129,9 @@ class Referee:
         except KeyError:
             return Graded(qid, _bounded(qid), wrong(_bounded(f"unknown question {qid!r}")),
                           0.0)
+        too_large = oversized(cells, self.sandbox.limits)
+        if too_large:
+            return Graded(qid, q.title, wrong(too_large), 0.0)
         cases = self.cases(q)
         run = [c for c in cells if _key(c) not in self._slow]
         request = {"cells": run, "name": name, "cases": cases, "arguments": q.arguments,
@@ -364,8 +367,25 @@ _LIMIT_TEXT = {
 }
 
 
+def oversized(cells: list[dict], limits: Limits) -> str | None:
+    """Why answer cells this large are not graded (``None``: they are within the limits).
+    ``cells``: a question's answer cells, which are all the notebook's up to its test."""
+    for c in cells:
+        if len(c["source"]) > limits.cell_chars:
+            return (f"{c['label']} holds {len(c['source'])} characters; an answer cell may "
+                    f"hold {limits.cell_chars} (code carried in as text is not your own "
+                    "work): make it shorter")
+    total = sum(len(c["source"]) for c in cells)
+    if total > limits.notebook_chars:
+        return (f"your answer cells up to this question hold {total} characters; a "
+                f"notebook's answer cells may hold {limits.notebook_chars} together: make "
+                "them shorter")
+    return None
+
+
 def describe_limits(limits: Limits) -> str:
     """The limits grading applies, as each notebook states them (a test checks)."""
+    from somabot.grading.built_code import POLICY
     from somabot.grading.plain import MAX_DEPTH, MAX_ITEMS, MAX_TEXT
 
     return (f"a call of a graded function may use {limits.call_seconds:g} s of CPU time "
@@ -375,7 +395,9 @@ def describe_limits(limits: Limits) -> str:
             f"{limits.memory_mb} MB of memory per process, {limits.processes} processes or "
             "threads, no network, no file written; an answer (a value, or what one call "
             f"returns) holds at most {MAX_ITEMS} items and {MAX_TEXT} characters of text, "
-            f"nested at most {MAX_DEPTH} deep")
+            f"nested at most {MAX_DEPTH} deep; an answer cell holds at most "
+            f"{limits.cell_chars} characters, a notebook's answer cells "
+            f"{limits.notebook_chars} together; {POLICY}")
 
 
 def test_cells(nb) -> list[int]:
@@ -383,4 +405,5 @@ def test_cells(nb) -> list[int]:
 
 
 __all__ = ["MAX_MESSAGE", "Graded", "Limits", "Referee", "RefereeError", "answer_cells",
-           "checks_in", "describe_limits", "is_test_cell", "out_of_order", "test_cells"]
+           "checks_in", "describe_limits", "is_test_cell", "out_of_order", "oversized",
+           "test_cells"]

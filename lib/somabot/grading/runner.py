@@ -133,6 +133,14 @@ def _cell_code(source: str) -> str:
     return "\n".join(out)
 
 
+def _compiled(cell: dict):
+    """A cell's code, or the SyntaxError it raises (reported when the cell's turn comes)."""
+    try:
+        return compile(_cell_code(cell["source"]), cell["label"], "exec")
+    except (SyntaxError, ValueError) as exc:  # ValueError: a NUL in the source
+        return exc if isinstance(exc, SyntaxError) else SyntaxError(str(exc))
+
+
 def main() -> None:
     request = json.loads(sys.stdin.read())
     report = os.fdopen(os.dup(1), "w")
@@ -170,14 +178,23 @@ def main() -> None:
 
     namespace = {"__name__": "__main__", "__builtins__": __builtins__}
     exec(compile("\n".join(request["imports"]), "<setup>", "exec"), namespace)
+    # The cells are compiled before the student's code runs; from then on, code built
+    # from text is refused (built_code.py).
+    compiled = [_compiled(cell) for cell in request["cells"]]
+    from built_code import refuse_built_code
+
+    if request.get("refuse_built_code", True):  # off only for tests of the sandbox alone
+        refuse_built_code()
     emit({"setup": "ok"})
 
     budget = request["limits"]
-    for cell in request["cells"]:
+    for cell, code in zip(request["cells"], compiled, strict=True):
         label = cell["label"]
         signal.setitimer(signal.ITIMER_REAL, budget["cell_seconds"])
         try:
-            exec(compile(_cell_code(cell["source"]), label, "exec"), namespace)
+            if isinstance(code, SyntaxError):
+                raise code
+            exec(code, namespace)
             outcome = {"cell": label}
         except BaseException as exc:  # noqa: BLE001 - the student's cell, reported
             outcome = {"cell": label, "line": _line_of(exc, label), **_errors(exc, MAX_SHORT)}

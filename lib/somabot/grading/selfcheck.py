@@ -60,12 +60,14 @@ def check(qid: str, name: str) -> None:
     namespace = {**caller.f_globals, **caller.f_locals}  # a notebook's names are globals
     for note in copied_cells(os.environ.get("JPY_SESSION_NAME")):
         print(note)
+    source = defining_source(name)
     if name not in namespace:
         verdict = wrong(f"{name} is not defined yet: run the answer cell that defines it "
                         "(fill it in first), then this cell")
+    elif source is not None and own_work_problem(source):
+        verdict = wrong(own_work_problem(source))
     else:
-        verdict = judge_in_kernel(q, namespace[name], source=defining_source(name),
-                                  namespace=namespace)
+        verdict = judge_in_kernel(q, namespace[name], source=source, namespace=namespace)
     if not verdict.ok:
         raise GradingError(message_lines(q.title, verdict.message)) from None
     print(message_lines(q.title, verdict.message, "\u2713"))
@@ -132,9 +134,25 @@ def copied_cells(path: str | None) -> list[str]:
         for i in twice]
 
 
+def own_work_problem(source: str) -> str | None:
+    """What grading will refuse in the cell that defines the answer: its size, or code
+    built from text (:mod:`somabot.grading.built_code`)."""
+    from somabot.grading.built_code import POLICY, built_code_in
+    from somabot.grading.sandbox.limits import DEFAULT_LIMITS
+
+    if len(source) > DEFAULT_LIMITS.cell_chars:
+        return (f"the cell that defines your answer holds {len(source)} characters; when "
+                f"graded an answer cell may hold {DEFAULT_LIMITS.cell_chars}")
+    built = built_code_in(source)
+    if built:
+        return (f"the cell that defines your answer uses {', '.join(built)}: {POLICY}, "
+                "so grading would give it nothing")
+    return None
+
+
 def defining_source(name: str) -> str | None:
-    """The source of the last cell run in this IPython kernel that assigns ``name`` at
-    its top level (``None`` outside IPython, or if no cell did)."""
+    """The source of the last cell run in this IPython kernel that assigns or defines
+    ``name`` at its top level (``None`` outside IPython, or if no cell did)."""
     shell = getattr(sys.modules.get("IPython"), "get_ipython", lambda: None)()
     history = getattr(getattr(shell, "history_manager", None), "input_hist_raw", None)
     for source in reversed(history or []):
@@ -150,6 +168,8 @@ def _assigned(source: str) -> set[str]:
         return set()
     names = set()
     for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(node.name)
         targets = (node.targets if isinstance(node, ast.Assign) else
                    [node.target] if isinstance(node, (ast.AnnAssign, ast.AugAssign)) else [])
         for t in targets:

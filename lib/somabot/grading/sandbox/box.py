@@ -136,7 +136,7 @@ class Sandbox:
         self.root.chmod(0o711)
         runner = self.root / "runner"
         runner.mkdir(mode=0o755)
-        for name in ("runner.py", "plain.py"):
+        for name in ("runner.py", "plain.py", "built_code.py"):
             shutil.copy(HERE / name, runner / name)
             (runner / name).chmod(0o644)
         (self.root / "empty").mkdir(mode=0o555)

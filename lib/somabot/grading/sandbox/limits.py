@@ -25,6 +25,10 @@ class Limits:
     open_files: int = 64  #: open file descriptors of each process
     cell_seconds: float = 20.0  #: one answer cell's top level
     call_seconds: float = 10.0  #: one call of the graded function
+    #: characters of one answer cell, and of a notebook's answer cells together: room for
+    #: ten times the longest solution cell (909), not for a library carried in as text
+    cell_chars: int = 10_000
+    notebook_chars: int = 40_000
 
 
 
