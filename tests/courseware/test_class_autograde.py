@@ -205,7 +205,7 @@ def test_class_autograde(courses):
         assert set(result[student]["failed_tests"]) == lost
     assert set(result["blank"]["failed_tests"]) == set(TESTS)
     outputs = cell_outputs(parallel, "loop")["test_route_cost"]
-    assert "within the" in outputs[0]["evalue"], outputs
+    assert "s of CPU time a call may take" in outputs[0]["evalue"], outputs
     outputs = cell_outputs(parallel, "memory")["test_best_route"]
     assert "memory" in outputs[0]["evalue"], outputs
 
