@@ -501,14 +501,35 @@ function_question(
 # --- a hand-made plan -------------------------------------------------------------------
 
 def _judge_plan(answer, cases) -> Verdict:
+    from somabot.grading.variants import body
+
     if type(answer) is not str:
         return wrong(f"the plan is a text (str), you gave {shape_of(answer)}")
-    faults = plan_faults(answer)
+    task = cases[0] if cases else body(None)
+    faults = plan_faults(answer, _body_where_drawn(answer, task["cells"]))
     if faults:
-        return wrong("the library found " + (f"{len(faults)} faults: " if len(faults) > 1
-                                             else "a fault: ") + " | ".join(faults))
-    return right("the library checked your plan: exact cover by the seven pieces, an order, "
-                 "support and a grasp for every piece")
+        lead = "the library found " + (f"{len(faults)} faults: " if len(faults) > 1
+                                       else "a fault: ") + " | ".join(faults)
+        if any(f.startswith("not an exact cover of the body") for f in faults):
+            lead += f" (your body is {task['description']})"
+        return wrong(lead)
+    return right(f"the library checked your plan of {task['description']}: exact cover by "
+                 "the seven pieces, an order, support and a grasp for every piece")
+
+
+def _body_where_drawn(text: str, cells: list) -> list[tuple]:
+    """The body's cells moved to where the plan's lowest corner is drawn (a plan drawn
+    with an empty first row or layer is the same body), unmoved if the text does not
+    parse (its fault is then reported first)."""
+    from somabot.assembly.figures import parse_figure
+    from somabot.errors import SomabotError
+
+    try:
+        drawn = parse_figure(text, "your plan", connected_labels=False).cells
+    except SomabotError:
+        drawn = ()
+    low = [min(c[k] for c in drawn) for k in range(3)] if drawn else [0, 0, 0]
+    return [(x + low[0], y + low[1], z + low[2]) for x, y, z in cells]
 
 
 register(Question("assembly.my_plan", "A hand-made plan", _judge_plan, uses=PLAIN))

@@ -142,25 +142,41 @@ function_question(
     arguments="*",
     uses=ARM)
 
-#: The program question: move the marked cube from A (the built-in scene ``ab``) to C,
-#: arriving in the orientation it left with.
+#: The program question: move the marked cube from A (the built-in scene ``ab``, the
+#: cube moved to the student's A) to C, arriving in the orientation it left with. A and
+#: C are the student's variant (:func:`somabot.grading.variants.a_to_c`); the default
+#: is A = (300, -173.2), C = (259.8, 150).
 PLACE_C = (259.8, 150.0)
 POSITION_TOLERANCE_MM = 3.0
 ANGLE_TOLERANCE_DEG = 3.0
 
 
+def program_scene(places: dict):
+    """The scene ``ab`` with the cube at ``places["A"]`` (on the table, orientation 1)."""
+    from dataclasses import replace
+
+    from somabot.sim.scene import load
+
+    scene = load("ab")
+    cube = scene.parts[0]
+    x, y = (float(v) for v in places["A"])
+    return scene.with_part(replace(cube, position=(x, y, cube.position[2])))
+
+
 def _judge_program(answer, cases) -> Verdict:
     from somabot.errors import SomabotError
+    from somabot.grading.variants import a_to_c
     from somabot.robot.language import parse
     from somabot.rotation.orientations import angle_between, from_quaternion, orientation
     from somabot.sim.run import execute
-    from somabot.sim.scene import load
 
     if type(answer) is not str:
         return wrong(f"the program is a text (str), you gave {shape_of(answer)}")
     from somabot.grading.programs import too_long
 
-    scene = load("ab")
+    places = cases[0] if cases else a_to_c(None)
+    place_c = tuple(float(v) for v in places["C"])
+    scene = program_scene(places)
     start = scene.parts[0]
 
     try:
@@ -176,12 +192,13 @@ def _judge_program(answer, cases) -> Verdict:
                      f"(t = {e.time:.2f} s): {e.text}")
     end = run.final["cube"]
     x, y, z = end.position
-    off = math.hypot(x - PLACE_C[0], y - PLACE_C[1])
+    off = math.hypot(x - place_c[0], y - place_c[1])
     if off > POSITION_TOLERANCE_MM:
         moved = math.hypot(x - start.position[0], y - start.position[1])
-        hint = " -- it was never picked up" if moved < 1 else ""
+        hint = (f" -- it was never picked up (your A is ({start.position[0]:g}, "
+                f"{start.position[1]:g}))" if moved < 1 else "")
         return wrong(f"the cube ended at ({x:.1f}, {y:.1f}, {z:.1f}) mm, {off:.1f} mm from C "
-                     f"= {PLACE_C}{hint}")
+                     f"= ({place_c[0]:g}, {place_c[1]:g}){hint}")
     if abs(z - start.position[2]) > POSITION_TOLERANCE_MM:
         return wrong(f"the cube ended at height {z:.1f} mm; it should rest on the table "
                      f"({start.position[2]:g} mm)")

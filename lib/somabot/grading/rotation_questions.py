@@ -95,19 +95,56 @@ function_question(
               {"somabot.rotation.orientations": ("rot_x", "rot_y", "rot_z")}))
 
 
+def quarter_turn_matrix(axis: str, sense: str) -> list[list[int]]:
+    """The quarter turn about +``axis`` (``"ccw"`` or ``"cw"``) for row vectors."""
+    m = _mat(_TURNS[axis])
+    return m if sense == "ccw" else [list(r) for r in zip(*m)]
+
+
+_SENSES = {"ccw": "counter-clockwise", "cw": "clockwise"}
+
+
+def _where_it_goes(axis: str, sense: str) -> str:
+    """Where the turn sends the axis after ``axis`` (for +Y: +Z), in words and rows."""
+    u = "xyz"[("xyz".index(axis) + 1) % 3]
+    row = [int(c == u) for c in "xyz"]
+    image = [int(v) for v in np.array(row) @ np.array(quarter_turn_matrix(axis, sense))]
+    sign = "+" if sum(image) > 0 else "-"
+    to = "xyz"[[abs(v) for v in image].index(1)]
+    return (f"takes +{u.upper()} to {sign}{to.upper()} (row {row} x T = {image})")
+
+
 def _judge_t_y(answer, cases) -> Verdict:
+    from somabot.grading.variants import turn
+
+    want = cases[0] if cases else turn(None)
+    axis, sense = want["axis"], want["sense"]
+    expected = quarter_turn_matrix(axis, sense)
+    name = f"the {_SENSES[sense]} quarter turn about +{axis.upper()}"
     if not is_int_matrix(answer, 3, 3):
-        return wrong(f"T_y is a 3x3 integer matrix, you gave {shape_of(answer)}")
+        return wrong(f"{name} is a 3x3 integer matrix, you gave {shape_of(answer)}")
     got = as_int_matrix(answer)
-    if got == _mat(T_Y):
-        return right("T_y is the counter-clockwise quarter turn about +Y")
-    if got == _mat(PRINTED_T["T_y"]):
+    if got == expected:
+        return right(f"T_y_ccw is {name}" if want != turn(None)
+                     else "T_y is the counter-clockwise quarter turn about +Y")
+    other = "cw" if sense == "ccw" else "ccw"
+    if axis == "y" and sense == "ccw" and got == _mat(PRINTED_T["T_y"]):
         return wrong("that is T_y as printed, which turns +Z towards -X: clockwise about "
                      "+Y. The counter-clockwise turn takes +Z to +X (row [0,0,1] x T_y = "
                      "[1,0,0])")
-    rows = ", ".join(f"row {k + 1} ({'xyz'[k]}-axis) should be {_mat(T_Y)[k]}"
-                     for k in range(3) if got[k] != _mat(T_Y)[k])
-    return wrong(f"not the quarter turn about +Y: {rows}")
+    if got == quarter_turn_matrix(axis, other):
+        return wrong(f"that is the {_SENSES[other]} quarter turn about +{axis.upper()}; "
+                     f"{name} {_where_it_goes(axis, sense)}")
+    for a in "xyz":
+        for s in ("ccw", "cw"):
+            if a != axis and got == quarter_turn_matrix(a, s):
+                return wrong(f"that is the {_SENSES[s]} quarter turn about +{a.upper()}; "
+                             f"your variant asks for {name}, which "
+                             f"{_where_it_goes(axis, sense)}")
+    rows = ", ".join(f"row {k + 1} ({'xyz'[k]}-axis) should be {expected[k]}"
+                     for k in range(3) if got[k] != expected[k])
+    what = "the quarter turn about +Y" if want == turn(None) else name
+    return wrong(f"not {what}: {rows}")
 
 
 register(Question("rotation.T_y", "Counter-clockwise T_y", _judge_t_y,
@@ -431,7 +468,9 @@ function_question(
 
 # --- programming a rotation, graded in MuJoCo ----------------------------------------
 
-#: The program question: turn the cube on the pedestal from 1 to 17 (the paper's route).
+#: The program question: turn the cube on the pedestal from 1 to 17 (the paper's route),
+#: the default variant; each student's start, end and route are her variant
+#: (:func:`somabot.grading.variants.rotation`).
 PROGRAM_FROM, PROGRAM_TO = 1, 17
 
 
@@ -444,13 +483,17 @@ def _judge_program(answer, cases) -> Verdict:
     from somabot.sim.rotate import ANGLE_TOLERANCE_DEG, POSITION_TOLERANCE_MM, interim_scene
     from somabot.sim.run import execute
 
+    from somabot.grading.variants import rotation
+
     if type(answer) is not str:
         return wrong(f"the program is a text (str), you gave {shape_of(answer)}")
+    task = cases[0] if cases else rotation(None)
+    start, goal, route = task["from"], task["to"], tuple(task["codes"])
     try:
         program = parse(answer, source="your program")
         if too_long(program):
             return wrong(too_long(program))
-        run = execute(program, interim_scene(PROGRAM_FROM))
+        run = execute(program, interim_scene(start))
     except SomabotError as exc:
         return wrong(f"the robot could not run it: {exc}")
     if run.problems:
@@ -459,16 +502,16 @@ def _judge_program(answer, cases) -> Verdict:
                      f"(t = {e.time:.2f} s): {e.text}")
     end = run.final["cube"]
     err = float(np.linalg.norm(np.asarray(end.position) - np.asarray(workcell.INTERIM_CENTRE)))
-    if end.orientation != PROGRAM_TO:
+    if end.orientation != goal:
         return wrong(f"the cube ended in orientation {end.orientation} "
-                     f"({orient(end.orientation).describe()}), expected {PROGRAM_TO} "
-                     f"({orient(PROGRAM_TO).describe()}); {_which_step(run)}")
+                     f"({orient(end.orientation).describe()}), expected {goal} "
+                     f"({orient(goal).describe()}); {_which_step(run, start, route)}")
     angle = float(end.residual_deg)
     if angle > ANGLE_TOLERANCE_DEG or err > POSITION_TOLERANCE_MM:
-        return wrong(f"the cube is in orientation {PROGRAM_TO} but {angle:.1f} deg and "
+        return wrong(f"the cube is in orientation {goal} but {angle:.1f} deg and "
                      f"{err:.1f} mm off the pedestal's centre (allowed "
                      f"{ANGLE_TOLERANCE_DEG:g} deg, {POSITION_TOLERANCE_MM:g} mm)")
-    return right(f"the simulated robot turned the cube from {PROGRAM_FROM} to {PROGRAM_TO} "
+    return right(f"the simulated robot turned the cube from {start} to {goal} "
                  f"({err:.1f} mm from the centre)")
 
 
@@ -476,7 +519,7 @@ def _judge_program(answer, cases) -> Verdict:
 PROGRAM_ROUTE = ("YX1", "ZZ-")
 
 
-def _which_step(run) -> str:
+def _which_step(run, start: int = PROGRAM_FROM, route: tuple = PROGRAM_ROUTE) -> str:
     """Which of the program's steps (a release of the cube each) left the cube in an
     orientation the paper's route does not pass, and what that step should have done."""
     from somabot.rotation.orientations import orientation as orient
@@ -490,13 +533,13 @@ def _which_step(run) -> str:
             k = min(int(np.searchsorted(log.times, e.time + 0.5)), len(log.times) - 1)
             after.append((e.line, part_pose("cube", log.positions[k, b],
                                             log.quaternions[k, b]).orientation))
-    here = PROGRAM_FROM
-    for n, code in enumerate(PROGRAM_ROUTE):
+    here = start
+    for n, code in enumerate(route):
         want = table1.apply(here, code)
         step = ("first", "second")[n]
         if n >= len(after):
             return (f"your program releases the cube {len(after)} time(s); the route is "
-                    f"{len(PROGRAM_ROUTE)} steps, {' then '.join(PROGRAM_ROUTE)}, each a "
+                    f"{len(route)} steps, {' then '.join(route)}, each a "
                     "grasp, a turn and a release")
         line, got = after[n]
         if got != want:
