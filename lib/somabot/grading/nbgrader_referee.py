@@ -18,6 +18,9 @@ Hidden cases come from a seed drawn afresh for every run (``secrets``) and mixed
 the student's id; ``--SandboxReferee.seed=N`` fixes it to reproduce a grading run. When
 the sandbox cannot start, grading stops with the reason unless the instructor passes
 ``--SandboxReferee.unsafe=True``; then the feedback says that it was graded without it.
+``--SandboxReferee.variant_secret=FILE`` (the class's secret) grades each student on her
+own variant of the value questions (:mod:`~somabot.grading.variants`); without it
+everybody is graded on the default variant, and the log says so.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ from nbgrader.nbgraderformat import SCHEMA_VERSION
 from nbgrader.preprocessors import NbGraderPreprocessor
 from traitlets import Bool, Integer, Unicode
 
+from somabot.grading import variants
 from somabot.grading.referee import Graded, Referee, answer_cells, checks_in, test_cells
 from somabot.grading.sandbox import Sandbox
 
@@ -146,6 +150,9 @@ class SandboxReferee(NbGraderPreprocessor):
     seed = Integer(None, allow_none=True,
                    help="Seed of the hidden cases (default: a new random one per run).").tag(
         config=True)
+    variant_secret = Unicode("", help="The class's variant secret file: each student is "
+                             "graded on her own variant of the value questions (default: "
+                             "none, everybody on the default variant).").tag(config=True)
 
     def preprocess(self, nb, resources):
         self._stamp_hand_submission(resources)
@@ -153,8 +160,9 @@ class SandboxReferee(NbGraderPreprocessor):
         seed = self.seed if self.seed is not None else secrets.randbits(63)
         self.log.info("referee: grading %s with seed %d (--SandboxReferee.seed=%d "
                       "reproduces it)", student, seed, seed)
+        key = self._variant_key(student)
         with Sandbox(unsafe=self.unsafe, bwrap=self.bubblewrap) as sandbox:
-            referee = Referee(sandbox, seed=f"{seed}:{student}")
+            referee = Referee(sandbox, seed=f"{seed}:{student}", variant_key=key)
             for k in test_cells(nb):
                 cell = nb.cells[k]
                 cells = answer_cells(nb.cells, k)
@@ -165,6 +173,20 @@ class SandboxReferee(NbGraderPreprocessor):
                     self.log.info("referee: %s %s: %.2f in %.2f s (%s)", student, g.qid,
                                   g.verdict.score, g.seconds, g.verdict.message[:120])
         return nb, resources
+
+    def _variant_key(self, student: str) -> str | None:
+        """The student's variant key from nbgrader's student id and the class secret
+        (:mod:`~somabot.grading.variants`); without a secret, the default variant."""
+        if not self.variant_secret:
+            self.log.warning("referee: no variant secret (--SandboxReferee.variant_secret):"
+                             " %s is graded on the default variant of the value questions",
+                             student or "the notebook")
+            return None
+        secret = variants.read_secret(self.variant_secret)
+        if not student:
+            self.log.warning("referee: no student id: graded on the default variant")
+            return None
+        return variants.variant_key(student, secret)
 
     def _stamp_hand_submission(self, resources) -> None:
         """A submission put into ``submitted/`` by hand has no ``timestamp.txt`` and no

@@ -33,6 +33,7 @@ import random
 from dataclasses import dataclass
 
 from somabot.errors import SomabotError
+from somabot.grading import variants
 from somabot.grading.core import Question, Verdict, question, wrong
 from somabot.grading.runner import CALL_WALL_FACTOR
 from somabot.grading.sandbox import Limits, Outcome, Sandbox
@@ -113,15 +114,22 @@ class Referee:
     """Grades the questions of one notebook with one sandbox and one seed (see the
     module doc)."""
 
-    def __init__(self, sandbox: Sandbox, seed: str) -> None:
+    def __init__(self, sandbox: Sandbox, seed: str, variant_key: str | None = None) -> None:
         self.sandbox = sandbox
         self.seed = seed
+        #: The student's variant key (:mod:`~somabot.grading.variants`); ``None``: the
+        #: default variant.
+        self.variant_key = variant_key
         #: (label, source hash) of the answer cells that ran out of time, and why.
         self._slow: dict[tuple[str, str], str] = {}
 
     def cases(self, q: Question) -> list:
-        """The hidden cases of ``q`` for this seed (never shown to the student)."""
-        return q.draw(random.Random(f"{self.seed}:{q.qid}")) if q.is_function else []
+        """The hidden cases of ``q`` for this seed (never shown to the student); for a
+        value question, the student's variant as the judge takes it (``[variant]``, or
+        ``[]`` for a question without variants)."""
+        if q.is_function:
+            return q.draw(random.Random(f"{self.seed}:{q.qid}"))
+        return variants.cases(q.qid, self.variant_key)
 
     def grade(self, qid: str, name: str, cells: list[dict]) -> Graded:
         try:
@@ -130,8 +138,14 @@ class Referee:
             return Graded(qid, _bounded(qid), wrong(_bounded(f"unknown question {qid!r}")),
                           0.0)
         cases = self.cases(q)
+        # A value question's variant is bound to its notebook name before the answer
+        # cells run, as the notebook's lesson cell binds it in the student's kernel.
+        setting = None if q.is_function else variants.grader_cell(q.qid, self.variant_key)
+        if setting is not None:
+            cells = [setting, *cells]
         run = [c for c in cells if _key(c) not in self._slow]
-        request = {"cells": run, "name": name, "cases": cases, "arguments": q.arguments,
+        request = {"cells": run, "name": name, "cases": cases if q.is_function else [],
+                   "arguments": q.arguments,
                    "kind": "function" if q.is_function else "value"}
         outcome = self.sandbox.run(request, q.uses)
         verdict = self._verdict(outcome, q, name, cells, run, cases)
@@ -286,7 +300,7 @@ class Referee:
             if "NameError" in str(last.get("raised", "")) or "not available" in str(
                     last.get("raised", "")):
                 text += f". When graded, this exercise may use {q.uses.describe()}"
-        elif not cells:
+        elif not [c for c in cells if c["cell"] != variants.GRADER_CELL]:
             text += "; there is no answer cell before this test cell"
         return text
 

@@ -478,12 +478,11 @@ def _judge_program(answer, cases) -> Verdict:
     from somabot import workcell
     from somabot.errors import SomabotError
     from somabot.grading.programs import too_long
+    from somabot.grading.variants import rotation
     from somabot.robot.language import parse
     from somabot.rotation.orientations import orientation as orient
     from somabot.sim.rotate import ANGLE_TOLERANCE_DEG, POSITION_TOLERANCE_MM, interim_scene
     from somabot.sim.run import execute
-
-    from somabot.grading.variants import rotation
 
     if type(answer) is not str:
         return wrong(f"the program is a text (str), you gave {shape_of(answer)}")

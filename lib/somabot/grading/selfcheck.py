@@ -5,7 +5,9 @@ It runs in the student's own kernel, on the question's **visible** cases, and sa
 learning aid, not the grade: nothing it prints counts. The grade comes from the referee
 (:mod:`somabot.grading.referee`), which runs the answer cells itself, in a sandbox, on
 hidden cases. So that the self-check does not pass what grading will fail, it also says
-when the answer uses something the question does not make available when graded.
+when the answer uses something the question does not make available when graded. A
+value answer is checked against this kernel's variant (:mod:`somabot.grading.variants`),
+the one grading rebuilds for the student.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import sys
 import textwrap
 import types
 
+from somabot.grading import variants
 from somabot.grading.core import Question, Verdict, question, wrong
 from somabot.grading.plain import AnswerTypeError, to_plain
 from somabot.grading.views import MASKED_STDLIB, Uses
@@ -83,8 +86,11 @@ def judge_in_kernel(q: Question, answer: object, *, source: str | None = None,
                          "which is not available when this exercise is graded; it may use "
                          f"{q.uses.describe()}")
         try:
-            return q.judge(to_plain(answer), [])
+            task = variants.cases(q.qid, variants.kernel_key())  # this kernel's variant
+            return q.judge(to_plain(answer), task)
         except AnswerTypeError as exc:
+            return wrong(str(exc))
+        except variants.VariantError as exc:
             return wrong(str(exc))
     if not callable(answer):
         return wrong(f"the answer should be a function, got {type(answer).__name__}")

@@ -254,6 +254,8 @@ VARIANTS = {
 SETS = {"robot.program_a_to_c": a_to_c_set, "rotation.T_y": turn_set,
         "rotation.program": rotation_set, "assembly.my_plan": body_set}
 NAMES = {qid: name for qid, (name, _) in VARIANTS.items()}
+#: The label of the cell the referee runs first (see :func:`grader_cell`).
+GRADER_CELL = "the grader's cell that sets your variant"
 
 
 def variant(qid: str, key: str | None) -> dict | None:
@@ -277,8 +279,7 @@ def grader_cell(qid: str, key: str | None) -> dict | None:
     v = variant(qid, key)
     if v is None:
         return None
-    return {"label": "the grader's cell that sets your variant",
-            "source": f"{NAMES[qid]} = {v!r}\n"}
+    return {"label": GRADER_CELL, "source": f"{NAMES[qid]} = {v!r}\n"}
 
 
 def my_variant(qid: str) -> dict:
