@@ -8,6 +8,8 @@ autograded copies, feedback and the gradebook stay in this directory and are nev
 committed (see ``../.gitignore``).
 """
 
+import os
+
 from nbconvert.preprocessors import ClearMetadataPreprocessor
 from nbgrader.preprocessors import (
     AssignLatePenalties,
@@ -63,6 +65,13 @@ c.Autograde.autograde_preprocessors = [
     AssignLatePenalties,
     CheckCellMetadata,
 ]
+
+# Per-student variants of the value questions (somabot.grading.variants): the class's
+# secret file; the hub gives the staff's servers its path. Without it every student is
+# graded on the default variant (the referee logs it); pass
+# --SandboxReferee.variant_secret=FILE on the command line otherwise.
+if os.environ.get("SOMABOT_VARIANT_SECRET"):
+    c.SandboxReferee.variant_secret = os.environ["SOMABOT_VARIANT_SECRET"]
 
 # Collect takes a submission only from the account it names, at its files' own time,
 # regular files only (somabot.grading.exchange; the hub's common config sets the rest).

@@ -25,6 +25,10 @@ SOMABOT_HUB_STATE    the hub's own files: database, cookie secret, proxy pid (ma
 SOMABOT_STUDENT_MEMORY  memory of one student's server with all its kernels (default 2G)
 SOMABOT_STUDENT_TASKS   processes and threads of one student's server (default 512)
 SOMABOT_HUB_ADMINS   optional comma-separated hub administrators (not the instructors)
+SOMABOT_VARIANT_SECRET  the class's variant secret file (default /srv/somabot/variants.secret,
+                     root and the graders' group only): each student's server gets her
+                     variant key (SOMABOT_VARIANT_KEY), the staff's the file's path for
+                     grading; set it empty for a class without variants
 """
 
 import csv
@@ -56,6 +60,9 @@ sys.path.insert(0, str(HERE))  # somabot_hub/: the cgroup spawner
 from somabot_hub.cgroups import parse_size  # noqa: E402
 from somabot_hub.spawner import CgroupSpawner  # noqa: E402
 
+from somabot.errors import SomabotError  # noqa: E402
+from somabot.grading.variants import read_secret, variant_key  # noqa: E402
+
 ROSTER = os.environ.get("SOMABOT_ROSTER", "/srv/somabot/roster.csv")
 INSTRUCTORS = _names("SOMABOT_INSTRUCTORS") or {"instructor"}
 GRADERS = _names("SOMABOT_GRADERS") - INSTRUCTORS
@@ -63,6 +70,7 @@ VENV = Path(os.environ.get("SOMABOT_VENV", "/opt/somabot/venv"))
 ETC = Path(os.environ.get("SOMABOT_JUPYTER_ETC", str(HERE / "jupyter")))
 COURSE_ROOT = os.environ.get("SOMABOT_COURSE_ROOT", "~/somabot/course")
 STATE = Path(os.environ.get("SOMABOT_HUB_STATE", "/srv/somabot/hub"))
+VARIANT_SECRET = os.environ.get("SOMABOT_VARIANT_SECRET", "/srv/somabot/variants.secret")
 try:
     STUDENT_MEMORY = parse_size(os.environ.get("SOMABOT_STUDENT_MEMORY", "2G"))
     STUDENT_TASKS = int(os.environ.get("SOMABOT_STUDENT_TASKS", "512"))
@@ -74,6 +82,11 @@ if not (VENV / "bin" / "jupyterhub-singleuser").exists():
                      "(install the course environment first, see course/hub/README.md)")
 STUDENTS = _roster(ROSTER) - INSTRUCTORS - GRADERS
 STAFF = INSTRUCTORS | GRADERS
+# Read once, as root: a student's server learns only its own key, never the secret.
+try:
+    _SECRET = read_secret(VARIANT_SECRET) if VARIANT_SECRET else None
+except SomabotError as e:
+    raise SystemExit(f"SOMABOT_VARIANT_SECRET: {e} (course/hub/README.md, step 5)") from None
 
 # -- The hub's state: its database holds every user's API tokens and sessions, the
 # cookie secret signs the login cookies. Readable by the hub (root) only.
@@ -136,6 +149,23 @@ def _pre_spawn(spawner) -> None:
 
 
 c.Spawner.pre_spawn_hook = _pre_spawn
+
+
+def _variant_key(spawner) -> str:
+    """A student's variant key (somabot.grading.variants): HMAC of her user name -- her
+    nbgrader student id -- under the class secret. Staff get none (the default variant,
+    what the solutions answer)."""
+    if _SECRET is None or spawner.user.name not in STUDENTS:
+        return ""
+    return variant_key(spawner.user.name, _SECRET)
+
+
+def _variant_secret(spawner) -> str:
+    """The secret file's path for the staff's grading (course/nbgrader_config.py reads
+    it); students get nothing (the file is not theirs to read anyway)."""
+    return VARIANT_SECRET if _SECRET is not None and _role(spawner) == "instructor" else ""
+
+
 c.Spawner.environment = {
     # nbgrader runs alembic and the kernels from PATH: the course environment first.
     "PATH": f"{VENV / 'bin'}:/usr/local/bin:/usr/bin:/bin",
@@ -143,6 +173,8 @@ c.Spawner.environment = {
     "SOMABOT_COURSE_ROOT": COURSE_ROOT,
     "MUJOCO_GL": "egl",
     "MPLBACKEND": "Agg",
+    "SOMABOT_VARIANT_KEY": _variant_key,
+    "SOMABOT_VARIANT_SECRET": _variant_secret,
 }
 # A non-default exchange (course/hub/jupyter/common/nbgrader_config.py reads it).
 if os.environ.get("SOMABOT_EXCHANGE"):

@@ -17,7 +17,7 @@ from helpers import REPO, notebook_name, read
 from mistakes import MISTAKES
 from nbclient import NotebookClient
 
-from somabot.grading import GradingError, check
+from somabot.grading import GradingError, check, variants
 from somabot.grading.core import question
 from somabot.grading.referee import Limits, Referee, answer_cells, describe_limits
 from somabot.grading.sandbox import Sandbox, problem
@@ -44,6 +44,8 @@ def _with_mistake(assignment: str, grade_id: str, qid: str, name: str):
     nb = read(REPO / "solutions" / assignment / notebook_name(assignment))
     namespace: dict = {"__name__": "__main__"}
     exec(next(c.source for c in nb.cells if c.cell_type == "code"), namespace)
+    for qid_ in variants.NAMES:  # as the referee binds each variant (the default here)
+        exec(variants.grader_cell(qid_, None)["source"], namespace)
     mistake = MISTAKES[assignment][grade_id][0]()
     for c in answer_cells(nb.cells, len(nb.cells)):
         source = mistake if c["label"] == f"answer cell {grade_id!r}" else c["source"]
