@@ -168,6 +168,13 @@ def _students() -> tuple[str, str]:
 ADA, GRACE = _students()
 
 
+def test_every_value_question_has_variants():
+    from somabot.grading.core import all_questions
+
+    values = {qid for qid, q in all_questions().items() if not q.is_function}
+    assert values == set(VALUE_QUESTIONS) == set(variants.VARIANTS) == set(variants.SETS)
+
+
 def test_two_students_get_different_variants():
     ka, kg = (variants.variant_key(s, SECRET) for s in (ADA, GRACE))
     assert ka != kg and len(ka) == 64
