@@ -80,9 +80,14 @@ def rotation_program(codes) -> str:
                  f"DEFPOS LIFTED{n} = XYZ 330 0 105 {p0:g} {r0:g}",
                  f"DEFPOS TURNED{n} = XYZ 330 0 105 {p1:g} {r1:g}",
                  f"DEFPOS PLACE{n} = XYZ 330 0 45.5 {p1:g} {r1:g}",
-                 f"DEFPOS CLEAR{n} = XYZ 330 0 75 {p1:g} {r1:g}"]
+                 f"DEFPOS CLEAR{n} = XYZ 330 0 75 {p1:g} {r1:g}",
+                 f"DEFPOS UP{n} = XYZ 330 0 105 {p1:g} {r1:g}"]
         moves += [f"MOVE ABOVE{n}", f"MOVEL PICK{n}", "CLOSE", f"MOVEL LIFTED{n}",
-                  f"MOVE TURNED{n}", f"MOVEL PLACE{n}", "OPEN", f"MOVEL CLEAR{n}"]
+                  f"MOVE TURNED{n}", f"MOVEL PLACE{n}", "OPEN", f"MOVEL CLEAR{n}",
+                  f"MOVEL UP{n}"]
+        if p1 == 0:  # a horizontal gripper turns down behind and above the place first
+            defs.append(f"DEFPOS BEHIND{n} = XYZ 290 0 135 -90 0")
+            moves.append(f"MOVE BEHIND{n}")
     return "\n".join(["", *defs, *moves, ""])
 
 
