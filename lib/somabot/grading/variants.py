@@ -107,8 +107,9 @@ def _polar(r: float, degrees: float) -> list[float]:
 @cache
 def a_to_c_set() -> tuple[dict, ...]:
     """Every keyed variant of the unit 1 program: A right of the arm (seen from above,
-    -60..-15 degrees, 300 or 346.4 mm out), C left of it (15..60 degrees, 280..340 mm: nearer, the hand cannot be held down 60 mm above the table);
-    the default pair left out."""
+    -60..-15 degrees, 300 or 346.4 mm out), C left of it (15..60 degrees, 280..340 mm;
+    nearer, the hand cannot point down 60 mm above the table); the default pair left
+    out."""
     places_a = [_polar(r, t) for r in (300.0, 346.4) for t in (-60, -45, -30, -15)]
     places_c = [_polar(r, t) for r in (280.0, 300.0, 340.0) for t in (15, 30, 45, 60)]
     out = [{"A": a, "C": c} for a in places_a for c in places_c]
