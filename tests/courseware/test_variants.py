@@ -352,7 +352,8 @@ def graded_rounds(request, tmp_path_factory):
 
     0. without the secret: Ada hands in the public solution;
     1. with the secret: Ada and Grace each their own answers;
-    2. Ada hands in Grace's answers, Grace the public solution's;
+    2. Ada hands in Grace's answers, Grace the public solution's (with the variant's
+       name bound to the default variant in her answer cell);
     3. Ada the public solution's, Grace Ada's.
 
     Returns ``{round: {student: (scores, autograded test cells' text)}}``."""
@@ -367,11 +368,16 @@ def graded_rounds(request, tmp_path_factory):
     typed = {s: answer_cells(variants.variant_key(s, SECRET), literal=True)[assignment]
              for s in (ADA, GRACE)}
     public = public_answers()[assignment]
+    # The public answers, with the variant's name bound to the default variant first:
+    # the judge takes the variant from the referee, never from the answer cells.
+    rebound = {gid: "".join(f"{variants.NAMES[q]} = {variants.variant(q, None)!r}\n"
+                            for _, _, q in VALUE_CELLS[assignment]) + source
+               for gid, source in public.items()}
     rounds = {0: ({ADA: solution}, False),
               1: ({ADA: with_answers(solution, own[ADA]),
                    GRACE: with_answers(solution, own[GRACE])}, True),
               2: ({ADA: with_answers(solution, typed[GRACE]),
-                   GRACE: with_answers(solution, public)}, True),
+                   GRACE: with_answers(solution, rebound)}, True),
               3: ({ADA: with_answers(solution, public),
                    GRACE: with_answers(solution, typed[ADA])}, True)}
     out = {}
