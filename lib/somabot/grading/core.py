@@ -8,10 +8,12 @@ knows, at grading time (so they change every run and exist nowhere before it).
 
 A judge takes the answer as plain JSON data -- for a function, one result per case:
 ``{"value": ...}``, ``{"raised": "..."}`` or ``{"limit": ..., "text": ...}`` -- and the
-cases, and returns a :class:`Verdict`: a score between 0 and 1 and a message that
-teaches (the first wrong case, why, what was expected). Judges compute their reference
-answers from the library, and only ever run in the referee's own process (or, for a
-self-check, in the student's), never where the graded code runs.
+cases (for a value question with variants, ``[the student's variant]``; ``[]`` is the
+default variant, :mod:`~somabot.grading.variants`), and returns a :class:`Verdict`: a
+score between 0 and 1 and a message that teaches (the first wrong case, why, what was
+expected). Judges compute their reference answers from the library, and only ever run
+in the referee's own process (or, for a self-check, in the student's), never where the
+graded code runs.
 """
 
 from __future__ import annotations

@@ -12,6 +12,10 @@ wrote it -- and for each question
    it, and reads back plain JSON,
 3. judges that data in this process, which never runs student code.
 
+A value question is asked in the student's variant (:mod:`~somabot.grading.variants`,
+from the key the referee is given): a cell binding it to its notebook name runs ahead of
+the answer cells, and the judge is given it as its one case.
+
 Nothing the student's kernel printed, displayed or saved is read, and nothing the sandbox
 sends back is trusted: its report must be the runner's events (checked by the sandbox)
 in the runner's order (:func:`out_of_order`), or the question earns nothing; a judge
