@@ -273,6 +273,7 @@ class Referee:
 
     def _unfinished(self, outcome: Outcome, cells: list[dict]) -> str:
         """Why the answer cells did not get as far as the answer."""
+        cells = [c for c in cells if c.get("cell") != variants.GRADER_CELL]  # not theirs
         done = [c for c in cells if "text" not in c]
         skipped = [c for c in cells if "text" in c]
         text = (f"your answer cells did not finish: the one after the first {len(done)} "
