@@ -29,7 +29,22 @@ class TimeLimit(BaseException):
         self.clock = clock
 
 
+#: The call being timed: (its wall-clock start, its CPU-time start, its CPU seconds).
+_call = None
+
+#: A call that used at least this share of the clock's time computed; it waited if less.
+COMPUTING = 0.2
+
+
 def _on_alarm(signum, frame):
+    if _call is not None:
+        wall0, cpu0, seconds = _call
+        wall, cpu = time.monotonic() - wall0, time.process_time() - cpu0
+        if cpu >= COMPUTING * wall:
+            # it computes, on a grader that other work slows down: its CPU-time limit
+            # (ITIMER_PROF) will stop it, or the sandbox's own wall-clock limit
+            signal.setitimer(signal.ITIMER_REAL, CALL_WALL_FACTOR * seconds)
+            return
     raise TimeLimit("wall")
 
 
@@ -38,19 +53,24 @@ def _on_cpu(signum, frame):
 
 
 #: A call may take ``call_seconds`` of CPU time, and this many times as long on the wall
-#: clock (a call that sleeps or waits uses no CPU; the sandbox's own wall time bounds
-#: the whole run too).
+#: clock while it waits (sleeps, reads, locks: no CPU used); a call still computing
+#: then goes on until its CPU time is used up (the sandbox's own wall time bounds the
+#: whole run too).
 CALL_WALL_FACTOR = 3
 
 
 def _start_call_timers(seconds: float) -> None:
+    global _call
+    _call = (time.monotonic(), time.process_time(), seconds)
     signal.setitimer(signal.ITIMER_PROF, seconds)
     signal.setitimer(signal.ITIMER_REAL, CALL_WALL_FACTOR * seconds)
 
 
 def _stop_call_timers() -> None:
+    global _call
     signal.setitimer(signal.ITIMER_PROF, 0)
     signal.setitimer(signal.ITIMER_REAL, 0)
+    _call = None
 
 
 def set_limits(limits: dict) -> None:
