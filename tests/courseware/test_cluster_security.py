@@ -115,6 +115,9 @@ def _http(port: int, path: str) -> object:
 
 
 def test_a_process_without_the_runs_credentials_cannot_connect():
+    # ports this test process listened on before (a session's other servers, such as
+    # the book tests' HTTP server) are not the cluster's
+    before = _listening_ports(_descendants(os.getpid()) | {os.getpid()})
     with cluster_client(2, None) as client:
         assert client.scheduler.address.startswith("tls://127.0.0.1:")
         info = client.scheduler_info()
@@ -122,7 +125,7 @@ def test_a_process_without_the_runs_credentials_cannot_connect():
         assert all(w.startswith("tls://127.0.0.1:") for w in info["workers"])
         # the run itself works over its TLS
         assert client.submit(sum, [1, 2], pure=False).result() == 3
-        ports = _listening_ports(_descendants(os.getpid()) | {os.getpid()})
+        ports = _listening_ports(_descendants(os.getpid()) | {os.getpid()}) - before
         # the scheduler, two nannies, two workers, and each one's (empty) HTTP server
         assert len(ports) >= 5, ports
         assert 8787 not in ports
