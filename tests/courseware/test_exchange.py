@@ -115,12 +115,14 @@ class Klass:
         return run_as(acct, [str(self.venv / "bin" / "nbgrader"), *args], cwd, self.env(role),
                       timeout=timeout, check=check)
 
-    def nbgrader_in_group(self, role: str, gid: int, *args: str) -> subprocess.CompletedProcess:
-        """As :meth:`nbgrader`, with ``gid`` as the account's one supplementary group."""
+    def nbgrader_in_groups(self, role: str, gids: list[int],
+                           *args: str) -> subprocess.CompletedProcess:
+        """As :meth:`nbgrader`, with ``gids`` as the account's supplementary groups (a
+        session from before ``usermod -aG`` has none)."""
         acct = self.accounts[role]
         return subprocess.run([str(self.venv / "bin" / "nbgrader"), *args],
                               cwd=self.course_of(role), env=self.env(role), user=acct.uid,
-                              group=acct.gid, extra_groups=[gid], umask=0o022,
+                              group=acct.gid, extra_groups=gids, umask=0o022,
                               capture_output=True, text=True, timeout=300)
 
     def python(self, role: str, code: str, timeout: float = 120) -> dict:
@@ -324,12 +326,13 @@ out["size"] = os.path.getsize({str(big_nb)!r})
                                     capture_output=True, text=True, timeout=120)
     out["inbound_graders"] = os.lstat(k.inbound)
     gid = grp.getgrnam(k.group).gr_gid
-    out["ta_collect"] = k.nbgrader_in_group("ta", gid, "collect", f"--student={n('alice')}",
+    out["ta_collect"] = k.nbgrader_in_groups("ta", [gid], "collect", f"--student={n('alice')}",
                                             UNIT)
     ta_nb = k.course_of("ta") / "submitted" / n("alice") / UNIT / NB
     out["ta_mark"] = nbformat.read(ta_nb, as_version=4).metadata.get("sbx") \
         if ta_nb.exists() else None
-    out["ta_without_group"] = t("ta", "collect", f"--student={n('bob')}", UNIT, check=False)
+    out["ta_without_group"] = k.nbgrader_in_groups("ta", [], "collect", f"--student={n('bob')}",
+                                                 UNIT)
 
     # -- an exchange not laid out so: refused; the command repairs it -----------------------
     k.exchange.chmod(0o777)
@@ -373,7 +376,7 @@ def klass():
         subprocess.run(["usermod", "-aG", k.group, k.name("ta")], check=True,
                        capture_output=True)
         venv = os.environ.get("SOMABOT_HUB_TEST_VENV")
-        k.venv = Path(venv) if venv else build_course_venv(root, course_python(k.teacher))
+        k.venv = Path(venv) if venv else build_course_venv(root, course_python())
         # this checkout's code, whatever the environment holds (PYTHONPATH comes first)
         shutil.copytree(REPO / "lib", k.pylib, ignore=shutil.ignore_patterns(
             "__pycache__", "*.egg-info"))

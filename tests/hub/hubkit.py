@@ -175,6 +175,24 @@ def course_python() -> str:
                          "install Debian's python3 and python3-venv (.ci/run does)")
 
 
+def build_course_venv(root: Path, python: str) -> Path:
+    """A course environment for tests that need one without the whole guide: this
+    project (from a copy, pip builds in the source tree) with its course extra, made by
+    ``python`` in ``root/venv``."""
+    src = root / "somabot-src"
+    shutil.copytree(REPO / "lib", src / "lib",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy2(REPO / name, src / name)
+    venv = root / "venv"
+    subprocess.run([python, "-m", "venv", str(venv)], check=True, capture_output=True)
+    proc = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", f"{src}[course]"],
+                          capture_output=True, text=True, timeout=900)
+    if proc.returncode != 0:
+        raise AssertionError(f"installing the course environment failed:\n{proc.stderr}")
+    return venv
+
+
 def account(name: str, password: str) -> Account:
     pw = pwd.getpwnam(name)
     return Account(name, password, pw.pw_uid, pw.pw_gid, Path(pw.pw_dir))
