@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 from somabot.errors import SomabotError
 from somabot.grading.core import Question, Verdict, question, wrong
+from somabot.grading.runner import CALL_WALL_FACTOR
 from somabot.grading.sandbox import Limits, Outcome, Sandbox
 
 #: The longest message a verdict carries into the notebook.
@@ -73,14 +74,28 @@ def is_test_cell(cell) -> bool:
 
 
 def answer_cells(cells: list, before: int) -> list[dict]:
-    """The answer (solution) cells ahead of cell ``before``: label and source."""
+    """The answer (solution) cells ahead of cell ``before``: label and source. A copy of
+    an answer cell, a half of a split one or one the student made with nbgrader's
+    metadata (``metadata.somabot.answer``, set by
+    :class:`~somabot.grading.nbgrader_referee.KeepCopiedAnswers`) is one too, in its
+    place, labelled as what it is."""
     out = []
+    copies: dict[str, int] = {}
     for cell in cells[:before]:
+        if cell.get("cell_type") != "code":
+            continue
         meta = nbgrader_meta(cell)
-        if cell.get("cell_type") == "code" and meta.get("solution"):
-            grade_id = str(meta.get("grade_id", "?"))[:100]
-            out.append({"label": f"answer cell {grade_id!r}",
-                        "source": str(cell.get("source", ""))})
+        extra = cell.get("metadata", {}).get("somabot", {})
+        if meta.get("solution"):
+            label = f"answer cell {str(meta.get('grade_id', '?'))[:100]!r}"
+        elif isinstance(extra, dict) and type(extra.get("answer")) is str:
+            grade_id = extra["answer"][:100]
+            copies[grade_id] = copies.get(grade_id, 0) + 1
+            label = (f"answer cell {grade_id!r} (your own)" if extra.get("kind") == "made"
+                     else f"answer cell {grade_id!r} (copy {copies[grade_id]})")
+        else:
+            continue
+        out.append({"label": label, "source": str(cell.get("source", ""))})
     return out
 
 
@@ -114,6 +129,9 @@ class Referee:
         except KeyError:
             return Graded(qid, _bounded(qid), wrong(_bounded(f"unknown question {qid!r}")),
                           0.0)
+        too_large = oversized(cells, self.sandbox.limits)
+        if too_large:
+            return Graded(qid, q.title, wrong(too_large), 0.0)
         cases = self.cases(q)
         run = [c for c in cells if _key(c) not in self._slow]
         request = {"cells": run, "name": name, "cases": cases, "arguments": q.arguments,
@@ -212,6 +230,8 @@ class Referee:
         for e in events:
             if "case" in e and e["case"] < n:
                 results[e["case"]] = {k: v for k, v in e.items() if k not in ("case", "cpu")}
+                if e.get("limit") == "time":
+                    results[e["case"]] = {"limit": "time", "text": self._call_time(e)}
         started = [e["start"] for e in events if "start" in e]
         done = {e["case"] for e in events if "case" in e}
         if started and started[-1] not in done and started[-1] < n:
@@ -221,6 +241,17 @@ class Referee:
             if r.get("limit") in _LIMIT_TEXT and "text" not in r:
                 r["text"] = _LIMIT_TEXT[r["limit"]](limits)
         return results
+
+    def _call_time(self, e: dict) -> str:
+        """Which of a call's two time limits it hit: its CPU time, or the wall-clock
+        backstop of a call that waits (the runner says which; ``cpu`` is what it used)."""
+        limits = self.sandbox.limits
+        if str(e.get("raised", "")).endswith("wall"):
+            return (f"was still running after {CALL_WALL_FACTOR * limits.call_seconds:g} s "
+                    f"on the clock, having used {e.get('cpu', 0):.1f} s of CPU: it waits "
+                    "(sleep, input, a lock) instead of computing")
+        return (f"used more than the {limits.call_seconds:g} s of CPU time a call may take "
+                "(a loaded grader does not shorten it)")
 
     def _unfinished(self, outcome: Outcome, cells: list[dict]) -> str:
         """Why the answer cells did not get as far as the answer."""
@@ -326,8 +357,7 @@ def out_of_order(events: list[dict], labels: list[str], kind: str, n: int,
 
 
 _LIMIT_TEXT = {
-    "time": lambda lim: (f"did not finish within the {lim.call_seconds:g} s a call may take "
-                         f"({lim.cell_seconds:g} s for a cell)"),
+    "time": lambda lim: f"did not finish within the {lim.cell_seconds:g} s an answer cell may take",
     "memory": lambda lim: f"ran out of memory (the sandbox allows {lim.memory_mb} MB)",
     "processes": lambda lim: ("tried to start more processes or threads than the sandbox "
                               f"allows ({lim.processes})"),
@@ -337,9 +367,43 @@ _LIMIT_TEXT = {
 }
 
 
+def oversized(cells: list[dict], limits: Limits) -> str | None:
+    """Why answer cells this large are not graded (``None``: they are within the limits).
+    ``cells``: a question's answer cells, which are all the notebook's up to its test."""
+    for c in cells:
+        if len(c["source"]) > limits.cell_chars:
+            return (f"{c['label']} holds {len(c['source'])} characters; an answer cell may "
+                    f"hold {limits.cell_chars} (code carried in as text is not your own "
+                    "work): make it shorter")
+    total = sum(len(c["source"]) for c in cells)
+    if total > limits.notebook_chars:
+        return (f"your answer cells up to this question hold {total} characters; a "
+                f"notebook's answer cells may hold {limits.notebook_chars} together: make "
+                "them shorter")
+    return None
+
+
+def describe_limits(limits: Limits) -> str:
+    """The limits grading applies, as each notebook states them (a test checks)."""
+    from somabot.grading.built_code import POLICY
+    from somabot.grading.plain import MAX_DEPTH, MAX_ITEMS, MAX_TEXT
+
+    return (f"a call of a graded function may use {limits.call_seconds:g} s of CPU time "
+            f"(and {CALL_WALL_FACTOR * limits.call_seconds:g} s on the clock), an answer cell "
+            f"{limits.cell_seconds:g} s; a question's answer cells and calls together "
+            f"{limits.cpu_seconds:g} s of CPU time and {limits.wall_seconds:g} s in all; "
+            f"{limits.memory_mb} MB of memory per process, {limits.processes} processes or "
+            "threads, no network, no file written; an answer (a value, or what one call "
+            f"returns) holds at most {MAX_ITEMS} items and {MAX_TEXT} characters of text, "
+            f"nested at most {MAX_DEPTH} deep; an answer cell holds at most "
+            f"{limits.cell_chars} characters, a notebook's answer cells "
+            f"{limits.notebook_chars} together; {POLICY}")
+
+
 def test_cells(nb) -> list[int]:
     return [k for k, cell in enumerate(nb.cells) if is_test_cell(cell)]
 
 
 __all__ = ["MAX_MESSAGE", "Graded", "Limits", "Referee", "RefereeError", "answer_cells",
-           "checks_in", "is_test_cell", "out_of_order", "test_cells"]
+           "checks_in", "describe_limits", "is_test_cell", "out_of_order", "oversized",
+           "test_cells"]

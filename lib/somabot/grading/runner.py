@@ -19,12 +19,38 @@ import time
 
 
 class TimeLimit(BaseException):
-    """A cell or a call ran past its wall-clock budget (BaseException: ``except
-    Exception`` in the student's code does not swallow it)."""
+    """A cell or a call ran past its budget (BaseException: ``except Exception`` in the
+    student's code does not swallow it). ``clock``: ``"cpu"`` (a call's CPU time, which
+    a loaded grader does not shorten) or ``"wall"`` (a cell's time, or the wall-clock
+    backstop of a call that waits rather than computes)."""
+
+    def __init__(self, clock: str) -> None:
+        super().__init__(clock)
+        self.clock = clock
 
 
 def _on_alarm(signum, frame):
-    raise TimeLimit
+    raise TimeLimit("wall")
+
+
+def _on_cpu(signum, frame):
+    raise TimeLimit("cpu")
+
+
+#: A call may take ``call_seconds`` of CPU time, and this many times as long on the wall
+#: clock (a call that sleeps or waits uses no CPU; the sandbox's own wall time bounds
+#: the whole run too).
+CALL_WALL_FACTOR = 3
+
+
+def _start_call_timers(seconds: float) -> None:
+    signal.setitimer(signal.ITIMER_PROF, seconds)
+    signal.setitimer(signal.ITIMER_REAL, CALL_WALL_FACTOR * seconds)
+
+
+def _stop_call_timers() -> None:
+    signal.setitimer(signal.ITIMER_PROF, 0)
+    signal.setitimer(signal.ITIMER_REAL, 0)
 
 
 def set_limits(limits: dict) -> None:
@@ -74,7 +100,7 @@ def _text(value: object, limit: int) -> str:
 def _errors(exc: BaseException, limit: int) -> dict:
     """A student's exception as data, naming the limit it stands for."""
     if isinstance(exc, TimeLimit):
-        return {"limit": "time"}
+        return {"limit": "time", "raised": f"TimeLimit: {exc.clock}"}
     if isinstance(exc, MemoryError):
         return {"limit": "memory"}
     text = _text(f"{type(exc).__name__}: {_text(exc, limit)}", limit)
@@ -107,6 +133,14 @@ def _cell_code(source: str) -> str:
     return "\n".join(out)
 
 
+def _compiled(cell: dict):
+    """A cell's code, or the SyntaxError it raises (reported when the cell's turn comes)."""
+    try:
+        return compile(_cell_code(cell["source"]), cell["label"], "exec")
+    except (SyntaxError, ValueError) as exc:  # ValueError: a NUL in the source
+        return exc if isinstance(exc, SyntaxError) else SyntaxError(str(exc))
+
+
 def main() -> None:
     request = json.loads(sys.stdin.read())
     report = os.fdopen(os.dup(1), "w")
@@ -136,6 +170,7 @@ def main() -> None:
 
     sys.meta_path.insert(0, _Absent(set(request["absent"]), request["allowance"]))
     signal.signal(signal.SIGALRM, _on_alarm)
+    signal.signal(signal.SIGPROF, _on_cpu)
     # What the student's code prints is not the grader's channel.
     devnull = open(os.devnull, "w")  # noqa: SIM115 - lives as long as the process
     sys.stdout = sys.stderr = devnull
@@ -143,14 +178,23 @@ def main() -> None:
 
     namespace = {"__name__": "__main__", "__builtins__": __builtins__}
     exec(compile("\n".join(request["imports"]), "<setup>", "exec"), namespace)
+    # The cells are compiled before the student's code runs; from then on, code built
+    # from text is refused (built_code.py).
+    compiled = [_compiled(cell) for cell in request["cells"]]
+    from built_code import refuse_built_code
+
+    if request.get("refuse_built_code", True):  # off only for tests of the sandbox alone
+        refuse_built_code()
     emit({"setup": "ok"})
 
     budget = request["limits"]
-    for cell in request["cells"]:
+    for cell, code in zip(request["cells"], compiled, strict=True):
         label = cell["label"]
         signal.setitimer(signal.ITIMER_REAL, budget["cell_seconds"])
         try:
-            exec(compile(_cell_code(cell["source"]), label, "exec"), namespace)
+            if isinstance(code, SyntaxError):
+                raise code
+            exec(code, namespace)
             outcome = {"cell": label}
         except BaseException as exc:  # noqa: BLE001 - the student's cell, reported
             outcome = {"cell": label, "line": _line_of(exc, label), **_errors(exc, MAX_SHORT)}
@@ -185,16 +229,16 @@ def main() -> None:
         else:
             args = [case[a] for a in arguments]
         began = time.process_time()
-        signal.setitimer(signal.ITIMER_REAL, budget["call_seconds"])
+        _start_call_timers(budget["call_seconds"])
         try:
             value = answer(*args)
-            signal.setitimer(signal.ITIMER_REAL, 0)
+            _stop_call_timers()
             try:
                 out = {"value": to_plain(value, where="the value your function returned")}
             except AnswerTypeError as exc:
                 out = {"answer_type": _text(exc, MAX_SHORT)}
         except BaseException as exc:  # noqa: BLE001 - the student's function, reported
-            signal.setitimer(signal.ITIMER_REAL, 0)
+            _stop_call_timers()
             out = _errors(exc, MAX_SHORT)
         emit({"case": k, "cpu": round(time.process_time() - began, 4), **out})
     emit({"done": True})
