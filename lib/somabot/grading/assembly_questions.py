@@ -3,8 +3,10 @@ algorithm, cycles, grasp scanning and a hand-made plan.
 
 Every reference comes from :mod:`somabot.assembly`; the judges compare plain data.
 Hidden cases are drawn from the referee's seed: random pieces turned and moved, random
-Soma solutions of random figures with their parts renamed, random graphs with and
-without cycles, and the grasp scans of random parts along those plans' sequences.
+pieces of 2 to 6 cells never shown and Soma pieces turned and moved in random bodies
+(boxes with cells taken out, random clumps) to count placements in, random Soma
+solutions of random figures with their parts renamed, random graphs with and without
+cycles, and the grasp scans of random parts along those plans' sequences.
 """
 
 from __future__ import annotations
@@ -154,35 +156,86 @@ function_question(
     uses=PLAIN)
 
 
-def _count_case(letter: str, body) -> dict:
-    return {"cells": _cell_list(PIECES[letter]), "body": _cell_list(body), "letter": letter}
+def _count_case(letter: str, body, cells=None) -> dict:
+    """``letter``: the piece's name in messages; ``cells``: its cells if not the Soma
+    piece's as :data:`PIECES` lists them."""
+    cells = PIECES[letter] if cells is None else cells
+    return {"cells": _cell_list(cells), "body": _cell_list(body), "letter": letter}
 
 
 def _box(a: int, b: int, c: int) -> set:
     return {(x, y, z) for x in range(a) for y in range(b) for z in range(c)}
 
 
+#: A piece of no Soma set: four cells in a row.
+ROW4 = {(0, 0, 0), (1, 0, 0), (2, 0, 0), (3, 0, 0)}
+
+
 def _count_visible() -> list[dict]:
     """Boxes, and a body that is not one, for a piece with symmetric turns (T) and one
-    without (A)."""
+    without (A), a Soma piece turned and moved, and a piece of no Soma set."""
+    turned = {tuple(int(v) for v in np.array(c) @ np.array(ROTATIONS[7]) + (5, -2, 1))
+              for c in PIECES["L"]}
     return [_count_case("L", _box(3, 3, 3)), _count_case("V", _box(2, 2, 2)),
             _count_case("T", builtin_figure("canal").cells),
-            _count_case("A", _box(2, 3, 2))]
+            _count_case("A", _box(2, 3, 2)),
+            _count_case("L turned and moved", _box(3, 2, 3), turned),
+            _count_case("of four cells in a row", _box(4, 2, 2) - {(0, 0, 0)}, ROW4)]
+
+
+def random_piece(rng: random.Random, size: int) -> set:
+    """``size`` face-joined cells grown at random from the origin."""
+    cells = {(0, 0, 0)}
+    steps = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+    while len(cells) < size:
+        x, y, z = rng.choice(sorted(cells))
+        dx, dy, dz = rng.choice(steps)
+        cells.add((x + dx, y + dy, z + dz))
+    return cells
+
+
+def _turned_and_moved(rng: random.Random, cells) -> set:
+    r = np.array(ROTATIONS[rng.randrange(24)])
+    offset = np.array([rng.randint(-4, 4) for _ in range(3)])
+    return {tuple(int(v) for v in np.array(c) @ r + offset) for c in cells}
+
+
+def random_body(rng: random.Random) -> tuple[set, str]:
+    """A box of up to 4 x 4 x 4 with a few cells taken out, or a random clump."""
+    if rng.random() < 0.5:
+        dims = [rng.randint(2, 4) for _ in range(3)]
+        body = _box(*dims)
+        out = set(rng.sample(sorted(body), rng.randint(1, max(1, len(body) // 6))))
+        return body - out, f"a {dims[0]}x{dims[1]}x{dims[2]} box less {len(out)} cells"
+    body = random_piece(rng, rng.randint(12, 30))
+    return body, f"a clump of {len(body)} cells"
 
 
 def _count_hidden(rng: random.Random) -> list[dict]:
+    """Pieces never shown (random cells, Soma pieces turned and moved) in bodies never
+    shown, and a Soma piece in a built-in figure: a table of the Soma pieces' counts
+    in the figures and boxes answers none but that one."""
     cases = []
-    for _ in range(5):
-        dims = sorted(rng.randint(1, 4) for _ in range(3))
-        dims[-1] = max(dims[-1], 3)
-        cases.append(_count_case(rng.choice(PIECE_LETTERS), _box(*dims)))
-    for name in rng.sample(_PLAN_FIGURES[1:], 3):
-        cases.append(_count_case(rng.choice(PIECE_LETTERS), builtin_figure(name).cells))
+    for k in range(7):
+        body, what = random_body(rng)
+        if k % 2:
+            letter = rng.choice(PIECE_LETTERS)
+            cells, name = _turned_and_moved(rng, PIECES[letter]), f"{letter} turned and moved"
+        else:
+            size = rng.randint(2, 6)
+            cells = _turned_and_moved(rng, random_piece(rng, size))
+            name = f"of {len(cells)} cells never shown"
+        case = _count_case(name, body, cells)
+        case["body_name"] = what
+        cases.append(case)
+    name = rng.choice(_PLAN_FIGURES[1:])
+    cases.append(_count_case(rng.choice(PIECE_LETTERS), builtin_figure(name).cells))
     return cases
 
 
 def _describe_count(case: dict) -> str:
-    return f"piece {case['letter']} in a body of {len(case['body'])} cells"
+    body = case.get("body_name", f"a body of {len(case['body'])} cells")
+    return f"piece {case['letter']} in {body}"
 
 
 def _check_count(got, case) -> str | None:

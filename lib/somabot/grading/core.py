@@ -6,6 +6,14 @@ also has two sets of cases: **visible** ones, fixed, for the student's self-chec
 the notebook, and **hidden** ones, drawn by ``hidden(rng)`` from a seed only the referee
 knows, at grading time (so they change every run and exist nowhere before it).
 
+Where a question's whole domain is small enough to paste as a table computed at home
+(the 11 codes' rotations), its cases also carry the **model** the function must respect,
+and ``shows(case)`` says what the library's shown data hold for it (another gripper's
+``GRASPS``, ``AXES``, ``ROLLS``): the hidden cases of one run share one model other
+than the library's, the sandbox shows it in place of the library's
+(:meth:`Question.uses_for`), and the self-check shows each visible case's model in the
+kernel for its call (:func:`~somabot.grading.views.shown_in_kernel`).
+
 A judge takes the answer as plain JSON data -- for a function, one result per case:
 ``{"value": ...}``, ``{"raised": "..."}`` or ``{"limit": ..., "text": ...}`` -- and the
 cases, and returns a :class:`Verdict`: a score between 0 and 1 and a message that
@@ -59,7 +67,9 @@ class Question:
     ``arguments`` says how a case becomes the call's arguments: ``None`` the case itself
     is the one argument, ``"*"`` the case is the list of arguments, a tuple of keys the
     case is a dict and these are the arguments in order. ``partial``: a function that is
-    right on some hidden cases earns that share of the points.
+    right on some hidden cases earns that share of the points. ``shows``: for a case, the
+    values the shown library data hold for it, ``{module: {name: value}}`` (see the
+    module doc; ``None``: the library's own, always).
     """
 
     qid: str
@@ -70,6 +80,7 @@ class Question:
     arguments: tuple[str, ...] | str | None = None
     uses: Uses = field(default_factory=Uses)
     partial: bool = False
+    shows: Callable[[object], dict] | None = None
 
     @property
     def is_function(self) -> bool:
@@ -80,6 +91,20 @@ class Question:
         happens to be a visible one (the self-check's cases stay separate)."""
         visible = self.visible()
         return [case for case in self.hidden(rng) if case not in visible]
+
+    def shown(self, case: object) -> dict[str, dict[str, object]]:
+        """What the shown library data hold for ``case`` (empty: the library's own)."""
+        return self.shows(case) if self.shows is not None else {}
+
+    def uses_for(self, cases: list) -> Uses:
+        """The allowance one sandbox run on ``cases`` is graded with: :attr:`uses`, its
+        data as the cases' model shows them. The cases of one run share one model (the
+        shown module is one for the run)."""
+        models = [self.shown(c) for c in cases]
+        if any(m != models[0] for m in models):
+            raise ValueError(f"question {self.qid!r}: the cases of one run show different "
+                             "models")
+        return self.uses.showing(models[0]) if models and models[0] else self.uses
 
     def call(self, func: Callable, case: object) -> object:
         """Call ``func`` on one case (the self-check's side; the runner does the same)."""
@@ -110,14 +135,15 @@ def register(question: Question) -> Question:
 def function_question(qid: str, title: str, check: CaseCheck, describe: Callable, *,
                       visible: Callable[[], list], hidden: Callable[[random.Random], list],
                       arguments: tuple[str, ...] | str | None = None, uses: Uses,
-                      partial: bool = True) -> Question:
+                      partial: bool = True,
+                      shows: Callable[[object], dict] | None = None) -> Question:
     """Register a question whose answer is a function judged case by case by ``check``
     (see :func:`judge_cases`); ``describe(case)`` names a case in messages."""
     def judge(answer, cases):
         return judge_cases(answer, cases, check, describe, partial=partial)
 
     return register(Question(qid, title, judge, visible=visible, hidden=hidden,
-                             arguments=arguments, uses=uses, partial=partial))
+                             arguments=arguments, uses=uses, partial=partial, shows=shows))
 
 
 def question(qid: str) -> Question:

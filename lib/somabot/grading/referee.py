@@ -136,7 +136,7 @@ class Referee:
         run = [c for c in cells if _key(c) not in self._slow]
         request = {"cells": run, "name": name, "cases": cases, "arguments": q.arguments,
                    "kind": "function" if q.is_function else "value"}
-        outcome = self.sandbox.run(request, q.uses)
+        outcome = self.sandbox.run(request, q.uses_for(cases))
         verdict = self._verdict(outcome, q, name, cells, run, cases)
         return Graded(qid, q.title, Verdict(verdict.score, _bounded(verdict.message)),
                       outcome.seconds)

@@ -2,9 +2,12 @@
 
 Every reference comes from :mod:`somabot.rotation`; the judges compare plain data.
 Hidden cases are drawn from the referee's seed: arrows of random orientations turned by
-random sequences, the codes in a random order, Table 1 for the orientations numbered in
-a random order and for random subsets of the codes, routes between random orientations
-on the full table and on tables with codes removed.
+random sequences; the codes of another gripper model (other symbols and senses,
+:mod:`somabot.grading.gripper_models`), which the sandbox's ``gripper`` shows in place
+of the paper's; Table 1 for the orientations numbered in a random order and for the
+codes (or some of them) of another gripper model; routes between random orientations on
+Table 1 and on tables with codes removed, all numbered in a random order, and on tables
+of other sizes. A table of the paper's answers, pasted, is right on none of them.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from somabot.grading.core import (
     shape_of,
     wrong,
 )
+from somabot.grading.gripper_models import PAPER_MODEL, GripperModel, random_model
 from somabot.grading.views import Uses
 from somabot.rotation import gripper, routes, table1
 from somabot.rotation.orientations import PRINTED_T, S0, T_X, T_Y, T_Z, orientation
@@ -116,10 +120,26 @@ register(Question("rotation.T_y", "Counter-clockwise T_y", _judge_t_y,
 
 # --- the rotation of each code -------------------------------------------------------
 
-def _check_code(got, code) -> str | None:
+def _code_case(code: str, model: GripperModel = PAPER_MODEL) -> dict:
+    return {"code": code, "model": model.to_plain()}
+
+
+def _model_of(case: dict) -> GripperModel:
+    return GripperModel.from_plain(case["model"])
+
+
+def _describe_code(case: dict) -> str:
+    model = _model_of(case)
+    return f"code {case['code']}" + ("" if model.is_paper else
+                                     f" of the gripper with {model.describe()}")
+
+
+def _check_code(got, case) -> str | None:
+    code, model = case["code"], _model_of(case)
+    where = _describe_code(case)
     if not is_int_matrix(got, 3, 3):
-        return f"for {code} you returned {shape_of(got)}; a rotation is a 3x3 matrix of integers"
-    m = gripper.code_manipulation(code)
+        return f"for {where} you returned {shape_of(got)}; a rotation is a 3x3 matrix of integers"
+    m = model.manipulation(code)
     expected = _mat(m.rotation)
     got = as_int_matrix(got)
     if got == expected:
@@ -129,26 +149,54 @@ def _check_code(got, code) -> str | None:
     elif got == _mat(m.roll @ m.pitch):
         hint = ("that is roll then pitch; the gripper pitches first (its new axis), then "
                 "rolls: G = pitch x roll")
+    elif not model.is_paper and got == PAPER_MODEL.rotations().get(code):
+        hint = ("that is the paper's gripper; read the grasp, the new axis and the roll "
+                "from gripper.GRASPS, gripper.AXES and gripper.ROLLS when called")
     else:
         hint = (f"the code is grasp {code[0]}, new axis {code[1]}, roll {code[2]}: pitch "
                 f"{_mat(m.pitch)} then roll {_mat(m.roll)}")
-    return f"{code}: you returned {got}, the gripper model gives {expected}; {hint}"
+    return f"{where}: you returned {got}, the gripper model gives {expected}; {hint}"
 
 
-def _code_hidden(rng: random.Random) -> list[str]:
-    codes = list(gripper.codes())
+def _code_hidden(rng: random.Random) -> list[dict]:
+    """Every code of one other gripper model, in a random order."""
+    model = random_model(rng)
+    codes = list(model.codes())
     rng.shuffle(codes)
-    return codes
+    return [_code_case(c, model) for c in codes]
+
+
+def _code_shows(case: dict) -> dict:
+    model = _model_of(case)
+    return {} if model.is_paper else model.shown()
 
 
 #: A roll alone, a pitch alone, a pitch and a roll together (the order tells), each grasp,
 #: a roll the other way round and a half roll about the horizontal gripper's axis.
 CODE_VISIBLE = ("ZZ1", "ZX0", "YX1", "XZ-", "XX2")
 
+#: The other gripper of the self-check: other symbols for the grasps (D, E from above,
+#: H horizontal), the axes (D down, H horizontal) and the rolls, rolls clockwise, and
+#: the horizontal gripper pointing towards the base (-X).
+OTHER_GRIPPER = GripperModel(grasps=(("D", "Z"), ("E", "Y"), ("H", "X")),
+                             axes=(("D", "Z"), ("H", "X")),
+                             rolls=(("0", "0"), ("1", "1"), ("2", "2"), ("3", "-")),
+                             roll_sense=-1, horizontal_axis=-1)
+#: Its codes in the self-check: the paper's ZZ1, YX1, XZ- and XX2, spelled its way.
+OTHER_VISIBLE = tuple(OTHER_GRIPPER.spelling(c) for c in ("ZZ1", "YX1", "XZ-", "XX2"))
+
+
+def _code_visible() -> list[dict]:
+    return ([_code_case(c) for c in CODE_VISIBLE]
+            + [_code_case(c, OTHER_GRIPPER) for c in OTHER_VISIBLE])
+
+
 function_question(
-    "rotation.code_rotation", "Rotation of a code", _check_code, lambda c: f"code {c}",
-    visible=lambda: list(CODE_VISIBLE),
+    "rotation.code_rotation", "Rotation of a code", _check_code, _describe_code,
+    visible=_code_visible,
     hidden=_code_hidden,
+    arguments=("code",),
+    shows=_code_shows,
     uses=Uses((_NUMPY, "from somabot.rotation import gripper"),
               {"somabot.rotation.gripper": ("GRASPS", "AXES", "ROLLS", "quarter_turn")}))
 
@@ -179,24 +227,35 @@ def _orientation_matrices() -> list[list[list[int]]]:
 def _table_visible() -> list[dict]:
     rots = _rotations()
     few = {c: rots[c] for c in ("ZZ1", "YX-", "XZ2")}
+    other = OTHER_GRIPPER.rotations()
     return [{"codes": rots, "orientations": _orientation_matrices(),
              "label": "the paper's numbering"},
             {"codes": few, "orientations": _orientation_matrices()[::-1],
-             "label": "the orientations numbered backwards and only the codes ZZ1 YX- XZ2"}]
+             "label": "the orientations numbered backwards and only the codes ZZ1 YX- XZ2"},
+            {"codes": other, "orientations": _orientation_matrices(),
+             "label": "the codes of another gripper (other symbols, rolls clockwise, the "
+                      "horizontal gripper pointing towards the base)"}]
 
 
 def _table_hidden(rng: random.Random) -> list[dict]:
-    rots, mats = _rotations(), _orientation_matrices()
+    """The codes of other gripper models (the paper's Table 1 is none of these tables)
+    and the orientations numbered in random orders."""
+    mats = _orientation_matrices()
     shuffled = mats[:]
     rng.shuffle(shuffled)
-    some = dict(sorted(rng.sample(sorted(rots.items()), rng.randint(3, 7))))
-    fewer = dict(sorted(rng.sample(sorted(rots.items()), rng.randint(2, 6))))
+    rots = random_model(rng).rotations()
+    others = random_model(rng).rotations()
+    some = dict(sorted(rng.sample(sorted(others.items()), rng.randint(3, 7))))
+    fewer = dict(sorted(rng.sample(sorted(others.items()), rng.randint(2, 6))))
     return [
         {"codes": rots, "orientations": shuffled,
-         "label": "the orientations numbered in another order"},
-        {"codes": some, "orientations": mats, "label": f"only the codes {' '.join(some)}"},
+         "label": "the codes of another gripper and the orientations numbered in another "
+                  "order"},
+        {"codes": some, "orientations": mats,
+         "label": f"only the codes {' '.join(some)} of another gripper"},
         {"codes": fewer, "orientations": shuffled[::-1],
-         "label": f"another numbering and only the codes {' '.join(fewer)}"},
+         "label": f"another numbering and only the codes {' '.join(fewer)} of another "
+                  "gripper"},
     ]
 
 
@@ -277,31 +336,92 @@ def _fewer(a: int, b: int) -> dict:
             "label": f"Table 1 with only the codes {' '.join(FEWER_CODES)}"}
 
 
+def table_of_moves(n: int, moves: dict[str, list[int]]) -> list[list[str]]:
+    """A table like Table 1 for ``n`` orientations: code ``c`` turns orientation ``i``
+    into ``moves[c][i - 1]`` (each code a permutation, as in Table 1)."""
+    rows = [["I" if i == j else "0" for j in range(n)] for i in range(n)]
+    for code, targets in moves.items():
+        for i, j in enumerate(targets):
+            if j - 1 != i and rows[i][j - 1] == "0":
+                rows[i][j - 1] = code
+    return rows
+
+
+#: The visible cases' table of another size: six orientations, ZZ1 going round them,
+#: XZ2 swapping opposite ones and YX1 a third permutation.
+SIX_MOVES = {"ZZ1": [2, 3, 4, 5, 6, 1], "XZ2": [4, 5, 6, 1, 2, 3], "YX1": [3, 1, 2, 6, 4, 5]}
+
+
+def _six(a: int, b: int) -> dict:
+    return {"table": table_of_moves(6, SIX_MOVES), "from": a, "to": b,
+            "label": "a table of 6 orientations"}
+
+
+def renumbered(table: list[list[str]], rng: random.Random) -> list[list[str]]:
+    """``table`` with its orientations numbered in a random order."""
+    n = len(table)
+    new = list(range(n))
+    rng.shuffle(new)
+    rows = [["0"] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(n):
+            rows[new[i]][new[j]] = table[i][j]
+    return rows
+
+
+def _sized_table(rng: random.Random) -> tuple[list[list[str]], int]:
+    """A table like Table 1 of another size (5 to 16 orientations, 3 to 6 of the codes,
+    each a random permutation), every orientation joined to every other."""
+    while True:
+        n = rng.randint(5, 16)
+        codes = rng.sample(gripper.codes(), rng.randint(3, 6))
+        moves = {}
+        for c in codes:
+            targets = list(range(1, n + 1))
+            rng.shuffle(targets)
+            moves[c] = targets
+        t = table_of_moves(n, moves)
+        if all(shortest_routes_of(t, 1, b) and shortest_routes_of(t, b, 1)
+               for b in range(2, n + 1)):
+            return t, n
+
+
 def _route_visible() -> list[dict]:
     """Two steps (six routes), one step, no step, routes into the first and the last
-    orientation, and three steps on a table with fewer codes."""
+    orientation, three steps on a table with fewer codes and routes on a table of
+    another size."""
     t = table1.table()
     return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 1, "to": 2},
             {"table": t, "from": 5, "to": 5}, {"table": t, "from": 17, "to": 1},
-            {"table": t, "from": 3, "to": 24}, _fewer(1, 9)]
+            {"table": t, "from": 3, "to": 24}, _fewer(1, 9), _six(1, 5), _six(6, 2)]
 
 
 def _best_visible() -> list[dict]:
     """The paper's route, no step, and on the table with fewer codes a cheapest route
-    and two ties (the smaller sequence wins)."""
+    and two ties (the smaller sequence wins), and on a table of another size."""
     t = table1.table()
     return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 7, "to": 7},
-            _fewer(1, 15), _fewer(1, 12), _fewer(1, 9)]
+            _fewer(1, 15), _fewer(1, 12), _fewer(1, 9), _six(1, 5), _six(2, 6)]
 
 
 def _route_hidden(rng: random.Random) -> list[dict]:
-    full = table1.table()
-    cases = [{"table": full, "from": a, "to": a} for a in (rng.randint(1, 24),)]
-    cases += [{"table": full, "from": rng.randint(1, 24), "to": rng.randint(1, 24)}
-              for _ in range(5)]
+    """Table 1 and Table 1 with codes removed, each numbered in a random order, and a
+    table of another size: no table of the paper's routes answers any of them but a
+    route from an orientation to itself."""
+    full = renumbered(table1.table(), rng)
+    where = "Table 1 with the orientations numbered in another order"
+    cases = [{"table": full, "from": a, "to": a, "label": where}
+             for a in (rng.randint(1, 24),)]
+    cases += [{"table": full, "from": rng.randint(1, 24), "to": rng.randint(1, 24),
+               "label": where} for _ in range(4)]
     reduced, kept = _reduced_table(rng)
+    reduced = renumbered(reduced, rng)
     cases += [{"table": reduced, "from": rng.randint(1, 24), "to": rng.randint(1, 24),
-               "label": f"Table 1 with only the codes {kept}"} for _ in range(3)]
+               "label": f"Table 1 with only the codes {kept}, numbered in another order"}
+              for _ in range(3)]
+    sized, n = _sized_table(rng)
+    cases += [{"table": sized, "from": rng.randint(1, n), "to": rng.randint(1, n),
+               "label": f"a table of {n} orientations"} for _ in range(3)]
     return cases
 
 

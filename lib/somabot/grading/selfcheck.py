@@ -20,7 +20,7 @@ import types
 
 from somabot.grading.core import Question, Verdict, question, wrong
 from somabot.grading.plain import AnswerTypeError, to_plain
-from somabot.grading.views import MASKED_STDLIB, Uses
+from somabot.grading.views import MASKED_STDLIB, Uses, shown_in_kernel
 
 #: Packages whose names an answer may reach only as its question's ``uses`` shows them.
 GUARDED = ("somabot", "networkx", *MASKED_STDLIB)
@@ -99,8 +99,9 @@ def judge_in_kernel(q: Question, answer: object, *, source: str | None = None,
     for case in cases:
         fresh = json.loads(json.dumps(case))  # the function may change its input
         try:
-            outputs.append({"value": to_plain(q.call(answer, fresh),
-                                              where="the value your function returned")})
+            with shown_in_kernel(q.shown(case)):  # the case's model, as grading shows it
+                value = q.call(answer, fresh)
+            outputs.append({"value": to_plain(value, where="the value your function returned")})
         except AnswerTypeError as exc:
             outputs.append({"answer_type": str(exc)})
         except Exception as exc:  # noqa: BLE001 - the student's function, reported

@@ -12,15 +12,24 @@ memory nor on disk. A name it does not show cannot be reached by an alias, a clo
 (``import numpy as np``, ``from somabot.rotation import gripper``) and, for each
 ``somabot`` module those lines name, the names it shows. The notebook states it in
 words (:meth:`Uses.describe`).
+
+A shown data name may show **another value** than the library's (:meth:`Uses.showing`):
+a question whose answer must respect a model the library holds as data (the gripper's
+``GRASPS``, ``AXES``, ``ROLLS``) is graded with another, equally valid model in its
+place, so that only code that reads the model passes, not a table of the library's
+answers. :func:`shown_in_kernel` shows such a model in the student's kernel, for the
+self-check, for the length of one call.
 """
 
 from __future__ import annotations
 
 import ast
+import contextlib
 import importlib
 import inspect
 import textwrap
 import types
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,20 +49,44 @@ class ViewError(ValueError):
 class Uses:
     """The import lines run before the student's answer cells, and per library module
     the names it shows: ``Uses(("import numpy as np", "from somabot.rotation import
-    gripper"), {"somabot.rotation.gripper": ("GRASPS", "quarter_turn")})``."""
+    gripper"), {"somabot.rotation.gripper": ("GRASPS", "quarter_turn")})``.
+
+    ``data``: per module, shown data names with the value shown in place of the
+    library's, ``{"somabot.rotation.gripper": {"AXES": {...}}}`` (kept as the source
+    the sandbox's module holds, so a ``Uses`` stays hashable: one image per value)."""
 
     imports: tuple[str, ...] = ("import numpy as np",)
     library: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    data: tuple[tuple[str, tuple[tuple[str, str], ...]], ...] = ()
 
-    def __init__(self, imports=("import numpy as np",), library=None):
+    def __init__(self, imports=("import numpy as np",), library=None, data=None):
         object.__setattr__(self, "imports", tuple(imports))
         pairs = dict(library or {})
         object.__setattr__(self, "library",
                            tuple(sorted((m, tuple(sorted(set(ns)))) for m, ns in pairs.items())))
+        object.__setattr__(self, "data", tuple(sorted(
+            (m, tuple(sorted((n, literal(v)) for n, v in values.items())))
+            for m, values in dict(data or {}).items() if values)))
         self._validate()
+
+    def showing(self, data: dict[str, dict[str, object]]) -> Uses:
+        """This allowance with other values for some shown data names (``data`` as in
+        the class doc; the values are plain data, as :func:`literal` writes them)."""
+        merged = {m: dict(values) for m, values in self.data}
+        for module, values in data.items():
+            merged.setdefault(module, {}).update({n: literal(v) for n, v in values.items()})
+        out = Uses(self.imports, dict(self.library))
+        object.__setattr__(out, "data", tuple(sorted(
+            (m, tuple(sorted(values.items()))) for m, values in merged.items() if values)))
+        out._validate()
+        return out
 
     def _validate(self) -> None:
         shown = dict(self.library)
+        for module, values in self.data:
+            for name, _ in values:
+                if name not in shown.get(module, ()):
+                    raise ViewError(f"{module}.{name} is given another value but is not shown")
         for line in self.imports:
             for module, name in _imported(line):
                 root = module.split(".")[0]
@@ -149,14 +182,17 @@ def _frozen_array(data, dtype):
 '''
 
 
-def module_source(module_name: str, names: tuple[str, ...]) -> str:
+def module_source(module_name: str, names: tuple[str, ...],
+                  data: tuple[tuple[str, str], ...] = ()) -> str:
     """The source of ``module_name`` as the sandbox shows it: only ``names`` (data as
-    literals; functions with the module-level helpers and imports they need)."""
+    literals; functions with the module-level helpers and imports they need). ``data``:
+    (name, source) of data names shown with another value (:meth:`Uses.showing`)."""
     module = importlib.import_module(module_name)
+    other = dict(data)
     tree = ast.parse(inspect.getsource(module))
     defs = {n.name: n for n in tree.body if isinstance(n, ast.FunctionDef)}
     imports: dict[str, str] = {}
-    data: dict[str, object] = {}
+    values: dict[str, str] = {}
     functions: list[str] = []
     todo = list(names)
     seen: set[str] = set()
@@ -179,11 +215,17 @@ def module_source(module_name: str, names: tuple[str, ...]) -> str:
             node = defs[name]
             functions.append(name)
             todo += sorted(_free_names(node) & set(vars(module)))
+        elif name in other and name in names:
+            values[name] = other[name]
         else:
-            data[name] = value
+            values[name] = literal(value)
+    for name in other:
+        if name not in values:
+            raise ViewError(f"{module_name}.{name} is a function: only data can be shown "
+                            "with another value")
     body = [f'"""{module_name} as the grader shows it: only {", ".join(sorted(names))}."""',
             "from __future__ import annotations", *sorted(imports.values()), _ARRAY_HELPER]
-    body += [f"{name} = {literal(value)}" for name, value in data.items()]
+    body += [f"{name} = {text}" for name, text in values.items()]
     order = [n.name for n in tree.body if isinstance(n, ast.FunctionDef) and n.name in functions]
     for name in order:
         body.append(textwrap.dedent(ast.get_source_segment(inspect.getsource(module),
@@ -223,6 +265,26 @@ def write_views(uses: Uses, root: Path) -> None:
         folder.mkdir(parents=True, exist_ok=True)
         (folder / "__init__.py").write_text(
             f'"""{package} as the grader shows it."""\n')
+    data = dict(uses.data)
     for module, names in shown.items():
         path = root.joinpath(*module.split(".")).with_suffix(".py")
-        path.write_text(module_source(module, names))
+        path.write_text(module_source(module, names, data.get(module, ())))
+
+
+@contextlib.contextmanager
+def shown_in_kernel(data: dict[str, dict[str, object]]) -> Iterator[None]:
+    """Within the block, the library's modules in this process hold ``data`` (as
+    :meth:`Uses.showing` takes it) in place of their values: the self-check calls the
+    student's function on a case of another model as grading does. The library's
+    values are back when the block ends, however it ends."""
+    saved = []
+    try:
+        for module_name, values in data.items():
+            module = importlib.import_module(module_name)
+            for name, value in values.items():
+                saved.append((module, name, getattr(module, name)))
+                setattr(module, name, value)
+        yield
+    finally:
+        for module, name, value in reversed(saved):
+            setattr(module, name, value)
