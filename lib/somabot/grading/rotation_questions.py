@@ -404,24 +404,39 @@ def _best_visible() -> list[dict]:
             _fewer(1, 15), _fewer(1, 12), _fewer(1, 9), _six(1, 5), _six(2, 6)]
 
 
+def _pairs_unlike_paper(table: list[list[str]], rng: random.Random, k: int) -> list[tuple]:
+    """``k`` pairs of orientations whose fewest-step routes and best route on ``table``
+    are not those between the same numbers on the paper's Table 1."""
+    paper = table1.table()
+    n = len(table)
+    pairs: list[tuple] = []
+    while len(pairs) < k:
+        a, b = rng.randint(1, n), rng.randint(1, n)
+        if a != b and (shortest_routes_of(table, a, b) != shortest_routes_of(paper, a, b)
+                       and best_route_of(table, a, b) != best_route_of(paper, a, b)):
+            pairs.append((a, b))
+    return pairs
+
+
 def _route_hidden(rng: random.Random) -> list[dict]:
     """Table 1 and Table 1 with codes removed, each numbered in a random order, and a
-    table of another size: no table of the paper's routes answers any of them but a
-    route from an orientation to itself."""
+    table of another size, between orientations where the paper's routes are not the
+    answer: no table of the paper's routes answers any of them but the route from an
+    orientation to itself."""
     full = renumbered(table1.table(), rng)
     where = "Table 1 with the orientations numbered in another order"
-    cases = [{"table": full, "from": a, "to": a, "label": where}
-             for a in (rng.randint(1, 24),)]
-    cases += [{"table": full, "from": rng.randint(1, 24), "to": rng.randint(1, 24),
-               "label": where} for _ in range(4)]
+    a = rng.randint(1, 24)
+    cases = [{"table": full, "from": a, "to": a, "label": where}]
+    cases += [{"table": full, "from": a, "to": b, "label": where}
+              for a, b in _pairs_unlike_paper(full, rng, 4)]
     reduced, kept = _reduced_table(rng)
     reduced = renumbered(reduced, rng)
-    cases += [{"table": reduced, "from": rng.randint(1, 24), "to": rng.randint(1, 24),
+    cases += [{"table": reduced, "from": a, "to": b,
                "label": f"Table 1 with only the codes {kept}, numbered in another order"}
-              for _ in range(3)]
+              for a, b in _pairs_unlike_paper(reduced, rng, 3)]
     sized, n = _sized_table(rng)
-    cases += [{"table": sized, "from": rng.randint(1, n), "to": rng.randint(1, n),
-               "label": f"a table of {n} orientations"} for _ in range(3)]
+    cases += [{"table": sized, "from": a, "to": b, "label": f"a table of {n} orientations"}
+              for a, b in _pairs_unlike_paper(sized, rng, 3)]
     return cases
 
 
