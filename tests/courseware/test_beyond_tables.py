@@ -249,10 +249,11 @@ def test_a_model_shows_only_data_and_comes_back_after_the_self_check():
     with pytest.raises(ValueError, match="is a function"):
         module_source("somabot.rotation.gripper", ("quarter_turn",),
                       (("quarter_turn", "None"),))
-    before = dict(gripper.AXES)
+    paper_axes = dict(gripper.AXES)
     other = random_model(random.Random(5)).shown()
+    other_axes = other["somabot.rotation.gripper"]["AXES"]
     with pytest.raises(RuntimeError), shown_in_kernel(other):
-        assert gripper.AXES == other["somabot.rotation.gripper"]["AXES"]
+        assert other_axes == gripper.AXES
         raise RuntimeError
-    assert gripper.AXES == before
+    assert paper_axes == gripper.AXES
     assert Uses().showing({}) == Uses()
