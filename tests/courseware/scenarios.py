@@ -67,8 +67,8 @@ PARTIAL = {
     "unit2-rotation": (
         "code_rotation",
         "def my_code_rotation(code):\n"
-        "    # wrong for the grasps from above with the fingers along X (Y), right otherwise\n"
-        "    if code[0] == 'Y':\n"
+        "    # wrong for the grasps from above with the fingers along X, right otherwise\n"
+        "    if gripper.GRASPS[code[0]][1] == (1, 0, 0):\n"
         "        return np.eye(3, dtype=int)\n"
         "    old_axis = gripper.GRASPS[code[0]][0]\n"
         "    new_axis = gripper.AXES[code[1]]\n"

@@ -1,6 +1,6 @@
 """Hidden cases beyond any table: for each function question whose standard domain fits
-in a literal (the 11 codes' rotations, Table 1, the routes over Table 1, the Soma
-pieces' placement counts), an answer that is that literal -- computed here with the
+in a literal (the 11 codes' rotations, Table 1, the routes over Table 1, the codes'
+costs, the Soma pieces' placement counts), an answer that is that literal -- computed here with the
 library over the whole standard domain and pasted into the answer cell -- earns nothing
 on the hidden cases of several seeds, while the solution notebook's answer earns full
 marks on the same seeds. Graded by the real referee in the real sandbox.
@@ -20,6 +20,7 @@ from helpers import REPO, cell, read
 
 from somabot.assembly.figures import builtin_figure
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES, placements
+from somabot.errors import SomabotError
 from somabot.grading.core import question
 from somabot.grading.gripper_models import PAPER_MODEL, GripperModel, like_a_table, random_model
 from somabot.grading.referee import Referee, answer_cells
@@ -100,6 +101,19 @@ def pasted_best_route() -> str:
             "    return [ord(v) - 64 for v in PACKED[(a - 1) * 24 + b - 1]]\n")
 
 
+def pasted_route_cost() -> str:
+    """The cost of every spelling of the paper's gripper that moves the cube."""
+    costs = {}
+    for spelling in gripper.all_spellings():
+        try:
+            costs[spelling] = routes.DEFAULT_COST.code_cost(spelling)
+        except SomabotError:  # the identity, or a motion the robot cannot make
+            continue
+    return (f"COST = {literal(costs)}\n\n"
+            "def route_cost(codes):\n"
+            "    return sum(COST[c] for c in codes)\n")
+
+
 def _standard_bodies() -> list[set]:
     """The bodies the placement counts were asked on: boxes of up to 4 x 4 x 4 with the
     longest side last and at least 3, the self-check's boxes, the built-in figures."""
@@ -136,6 +150,8 @@ QUESTIONS = {
     "rotation.shortest_routes": (ROTATION, "shortest_routes", "shortest_routes",
                                  "test_shortest_routes", pasted_shortest_routes,
                                  lambda c: len(c["table"]) == 24 and "label" not in c),
+    "rotation.route_cost": (ROTATION, "route_cost", "route_cost", "test_route_cost",
+                            pasted_route_cost, lambda c: "model" not in c),
     "rotation.best_route": (ROTATION, "best_route", "best_route", "test_best_route",
                             pasted_best_route,
                             lambda c: len(c["table"]) == 24 and "label" not in c),

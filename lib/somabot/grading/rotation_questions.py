@@ -396,14 +396,6 @@ def _route_visible() -> list[dict]:
             {"table": t, "from": 3, "to": 24}, _fewer(1, 9), _six(1, 5), _six(6, 2)]
 
 
-def _best_visible() -> list[dict]:
-    """The paper's route, no step, and on the table with fewer codes a cheapest route
-    and two ties (the smaller sequence wins), and on a table of another size."""
-    t = table1.table()
-    return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 7, "to": 7},
-            _fewer(1, 15), _fewer(1, 12), _fewer(1, 9), _six(1, 5), _six(2, 6)]
-
-
 def _pairs_unlike_paper(table: list[list[str]], rng: random.Random, k: int) -> list[tuple]:
     """``k`` pairs of orientations whose fewest-step routes and best route on ``table``
     are not those between the same numbers on the paper's Table 1."""
@@ -484,8 +476,28 @@ function_question(
     uses=Uses((_NUMPY,)))
 
 
-def _cost_breakdown(code: str) -> str:
-    m = gripper.code_manipulation(code)
+#: What the cost questions may use: the gripper model's three tables, which say what a
+#: code's symbols mean (when graded, another gripper's).
+GRIPPER_TABLES = Uses((_NUMPY, "from somabot.rotation import gripper"),
+                      {"somabot.rotation.gripper": ("GRASPS", "AXES", "ROLLS")})
+
+
+def _case_model(case: dict) -> GripperModel:
+    return GripperModel.from_plain(case["model"]) if "model" in case else PAPER_MODEL
+
+
+def _model_shows(case: dict) -> dict:
+    model = _case_model(case)
+    return {} if model.is_paper else model.shown()
+
+
+def _codes_cost(codes: list[str], model: GripperModel = PAPER_MODEL) -> float:
+    """The cost of the model's codes: the same motions as the paper's spellings."""
+    return routes.DEFAULT_COST.route_cost([model.paper_spelling(c) for c in codes])
+
+
+def _cost_breakdown(code: str, model: GripperModel = PAPER_MODEL) -> str:
+    m = model.manipulation(code)
     c = routes.DEFAULT_COST
     parts = [f"step {c.step:g}"]
     if m.grasp_axis[2] == 0:
@@ -495,59 +507,120 @@ def _cost_breakdown(code: str) -> str:
     turns = (m.grasp_axis != m.place_axis) + abs(m.roll_quarters)
     if turns:
         parts.append(f"{turns} quarter turn(s) x {c.quarter_turn:g}")
-    return f"{code} = " + " + ".join(parts) + f" = {c.code_cost(code):g}"
+    return f"{code} = " + " + ".join(parts) + f" = {_codes_cost([code], model):g}"
 
 
-def _check_cost(got, codes) -> str | None:
-    expected = routes.DEFAULT_COST.route_cost(codes)
+def _describe_cost(case: dict) -> str:
+    model = _case_model(case)
+    return f"the codes {case['codes']}" + ("" if model.is_paper else
+                                           f" of the gripper with {model.describe()}")
+
+
+def _check_cost(got, case) -> str | None:
+    codes, model = case["codes"], _case_model(case)
+    expected = _codes_cost(codes, model)
+    where = _describe_cost(case)
     if type(got) not in (int, float) or not math.isfinite(got):
-        return f"for {codes} you returned {shape_of(got)}; a cost is a finite number"
+        return f"for {where} you returned {shape_of(got)}; a cost is a finite number"
     if abs(got - expected) > 1e-6:
-        detail = "; ".join(_cost_breakdown(c) for c in codes) or "no step costs nothing"
-        return f"for {codes} you returned {got:g}, expected {expected:g} ({detail})"
+        detail = "; ".join(_cost_breakdown(c, model) for c in codes) or "no step costs nothing"
+        return f"for {where} you returned {got:g}, expected {expected:g} ({detail})"
     return None
 
 
-def _cost_hidden(rng: random.Random) -> list[list[str]]:
-    codes = list(gripper.codes())
-    return [[]] + [[rng.choice(codes) for _ in range(rng.randint(1, 3))] for _ in range(9)]
+def _cost_like_paper(model: GripperModel) -> list[str]:
+    """The model's codes a table of the paper's codes' costs gets right."""
+    paper = set(gripper.codes())
+    return [c for c in model.codes() if c in paper and _codes_cost([c], model) == _codes_cost([c])]
+
+
+def _cost_hidden(rng: random.Random) -> list[dict]:
+    """Routes of another gripper's codes, none of which costs what the paper's code of
+    the same spelling costs."""
+    model = random_model(rng)
+    while _cost_like_paper(model):
+        model = random_model(rng)
+    codes = list(model.codes())
+    lists = [[]] + [[rng.choice(codes) for _ in range(rng.randint(1, 3))] for _ in range(9)]
+    return [{"codes": c, "model": model.to_plain()} for c in lists]
 
 
 #: The paper's route, a roll alone, no code, a horizontal pick with a pitch and a half
 #: roll, a horizontal pick and place without a pitch, a horizontal place alone.
 COST_VISIBLE = (("YX1", "ZZ-"), ("ZZ1",), (), ("XZ2",), ("XX2",), ("ZX0", "ZZ2"))
+#: The same motions on the self-check's other gripper (rolls the other way round).
+COST_OTHER = (("YX1", "ZZ-"), ("ZZ1",), ("XZ2",), ("ZX0", "ZZ2"))
+
+
+def _cost_visible() -> list[dict]:
+    other = OTHER_GRIPPER.to_plain()
+    return ([{"codes": list(c)} for c in COST_VISIBLE]
+            + [{"codes": [OTHER_GRIPPER.spelling(k) for k in c], "model": other}
+               for c in COST_OTHER])
+
 
 function_question(
-    "rotation.route_cost", "Cost of a route", _check_cost, lambda c: f"the codes {c}",
-    visible=lambda: [list(c) for c in COST_VISIBLE],
+    "rotation.route_cost", "Cost of a route", _check_cost, _describe_cost,
+    visible=_cost_visible,
     hidden=_cost_hidden,
-    uses=Uses((_NUMPY,)))
+    arguments=("codes",),
+    shows=_model_shows,
+    uses=GRIPPER_TABLES)
 
 
-def best_route_of(table: list[list[str]], a: int, b: int) -> tuple[int, ...]:
-    """The cheapest fewest-step route (ties: the smaller sequence), the reference."""
+def best_route_of(table: list[list[str]], a: int, b: int,
+                  model: GripperModel = PAPER_MODEL) -> tuple[int, ...]:
+    """The cheapest fewest-step route (ties: the smaller sequence), the reference; the
+    table's codes are ``model``'s."""
     def cost(r):
-        return routes.DEFAULT_COST.route_cost([table[u - 1][v - 1] for u, v in zip(r, r[1:])])
+        return _codes_cost([table[u - 1][v - 1] for u, v in zip(r, r[1:])], model)
 
     return min(shortest_routes_of(table, a, b), key=lambda r: (round(cost(r), 6), r))
 
 
+def respelled(table: list[list[str]], model: GripperModel) -> list[list[str]]:
+    """``table`` with its (paper) codes spelled as ``model`` spells the same motions."""
+    return [[v if v in ("0", "I") else model.spelling(v) for v in row] for row in table]
+
+
+def _other_gripper(case: dict, model: GripperModel) -> dict:
+    label = case.get("label", "Table 1")
+    return dict(case, table=respelled(case["table"], model), model=model.to_plain(),
+                label=f"{label}, the codes of another gripper")
+
+
+def _best_visible() -> list[dict]:
+    """The paper's route, no step, and on the table with fewer codes a cheapest route
+    and two ties (the smaller sequence wins), on a table of another size, and a table
+    of the self-check's other gripper's codes."""
+    t = table1.table()
+    return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 7, "to": 7},
+            _fewer(1, 15), _fewer(1, 12), _fewer(1, 9), _six(1, 5), _six(2, 6),
+            _other_gripper(_fewer(1, 15), OTHER_GRIPPER)]
+
+
+def _best_hidden(rng: random.Random) -> list[dict]:
+    """The routes' hidden cases with every code spelled by another gripper."""
+    model = random_model(rng)
+    return [_other_gripper(c, model) for c in _route_hidden(rng)]
+
+
 def _check_best(got, case) -> str | None:
     a, b, table = case["from"], case["to"], case["table"]
+    model = _case_model(case)
     where = _route_case(case)
     if type(got) is not list or any(type(v) is not int for v in got):
         return (f"{where} you returned {shape_of(got)}; give the route as the list of "
                 "orientations visited")
-    best = best_route_of(table, a, b)
+    best = best_route_of(table, a, b, model)
     if tuple(got) == best:
         return None
 
     def codes(r):
         return [table[u - 1][v - 1] for u, v in zip(r, r[1:])]
 
-    price = routes.DEFAULT_COST.route_cost
     if tuple(got) in set(shortest_routes_of(table, a, b)):
-        mine, theirs = price(codes(got)), price(codes(best))
+        mine, theirs = _codes_cost(codes(got), model), _codes_cost(codes(best), model)
         why = (f"it costs {mine:g}" if mine > theirs else
                f"it costs the same ({mine:g}); ties go to the smaller sequence")
         return (f"{where} you chose {_arrow_path(got)} ({' '.join(codes(got))}), but "
@@ -559,9 +632,10 @@ def _check_best(got, case) -> str | None:
 function_question(
     "rotation.best_route", "Best route", _check_best, _route_case,
     visible=_best_visible,
-    hidden=_route_hidden,
+    hidden=_best_hidden,
     arguments=("table", "from", "to"),
-    uses=Uses((_NUMPY,)))
+    shows=_model_shows,
+    uses=GRIPPER_TABLES)
 
 
 # --- programming a rotation, graded in MuJoCo ----------------------------------------
