@@ -1,17 +1,19 @@
 """Hidden cases beyond any table: for each function question whose standard domain fits
-in a literal (the 11 codes' rotations, Table 1, the routes over Table 1, the codes'
-costs, the Soma pieces' placement counts), an answer that is that literal -- computed here with the
-library over the whole standard domain and pasted into the answer cell -- earns nothing
-on the hidden cases of several seeds, while the solution notebook's answer earns full
-marks on the same seeds. Graded by the real referee in the real sandbox.
+in a literal (the arrows of the 24 orientations after up to 5 turns, the 11 codes'
+rotations, Table 1, the routes over Table 1, the codes' costs, the Soma pieces'
+placement counts), an answer that is that literal -- computed here with the library
+over the whole standard domain and pasted into the answer cell -- earns nothing on the
+hidden cases of several seeds, while the solution notebook's answer earns full marks on
+the same seeds. Graded by the real referee in the real sandbox.
 
 Each pasted answer is first checked right on every standard case of its question's
-self-check (the paper's gripper, Table 1 as numbered in the paper, the Soma pieces): so
-its 0 below is the hidden cases' doing, not a broken table.
+self-check (the paper's gripper, Table 1 as numbered in the paper, the Soma pieces, the
+cube's arrows): so its 0 below is the hidden cases' doing, not a broken table.
 """
 
 from __future__ import annotations
 
+import itertools
 import random
 
 import numpy as np
@@ -27,7 +29,7 @@ from somabot.grading.referee import Referee, answer_cells
 from somabot.grading.sandbox import Limits, Sandbox, problem
 from somabot.grading.views import Uses, literal, module_source, shown_in_kernel
 from somabot.rotation import gripper, routes, table1
-from somabot.rotation.orientations import orientation
+from somabot.rotation.orientations import orientation, rot_x, rot_y, rot_z
 
 SEEDS = ("table-1", "table-2", "table-3", "table-4")
 LIMITS = Limits(wall_seconds=60, cpu_seconds=40, call_seconds=10, cell_seconds=20)
@@ -41,6 +43,29 @@ def _mat(m) -> list:
 
 
 # --- the pasted tables: the library's answers over the whole standard domain ----------
+
+ARROWS = [_mat(orientation(n).arrow) for n in range(1, 25)]
+
+
+def pasted_arrows() -> str:
+    """The arrow after every sequence of up to 5 turns of each of the 24 orientations'
+    arrows, one character each (the arrow's index), turn sequences in shortlex order."""
+    turns = [""] + ["".join(t) for k in range(1, 6) for t in itertools.product("xyz", repeat=k)]
+    matrices = {"x": rot_x(1), "y": rot_y(1), "z": rot_z(1)}
+    packed = []
+    for arrow in ARROWS:
+        for t in turns:
+            s = np.array(arrow)
+            for axis in t:
+                s = s @ matrices[axis]
+            packed.append(chr(65 + ARROWS.index(_mat(s))))
+    return (f"A = {literal(ARROWS)}\nP = {''.join(packed)!r}\n\n"
+            "def arrow_after(S, turns):\n"
+            "    k = (3 ** len(turns) - 1) // 2\n"
+            "    for i, axis in enumerate(reversed(turns)):\n"
+            "        k += 'xyz'.index(axis) * 3 ** i\n"
+            f"    return A[ord(P[A.index([list(r) for r in S]) * {len(turns)} + k]) - 65]\n")
+
 
 def pasted_code_rotations() -> str:
     """Every spelling the paper's gripper can do, with its rotation."""
@@ -142,6 +167,8 @@ def pasted_placement_counts() -> str:
 #: question -> (solution notebook, the answer's grade id, its name, the test cell's grade
 #: id, the pasted answer, which visible cases are the standard ones)
 QUESTIONS = {
+    "rotation.arrow_after": (ROTATION, "arrow_after", "arrow_after", "test_arrow_after",
+                             pasted_arrows, lambda c: c["S"] in ARROWS),
     "rotation.code_rotation": (ROTATION, "code_rotation", "my_code_rotation",
                                "test_code_rotation", pasted_code_rotations,
                                lambda c: c["model"] == PAPER_MODEL.to_plain()),

@@ -52,18 +52,25 @@ def _turned(s, turns: str, matrices=_TURNS) -> list[list[int]]:
 # --- arrows and T products ---------------------------------------------------------
 
 def _arrow_visible() -> list[dict]:
-    """Each axis alone, no turn, and sequences whose order matters, from Fig. 2's arrow
-    and from another orientation."""
+    """Each axis alone, no turn, and sequences whose order matters, from Fig. 2's arrow,
+    from another orientation and from an arrow of another size."""
     s0 = _mat(S0)
     return [{"S": s0, "turns": "x"}, {"S": s0, "turns": "y"}, {"S": s0, "turns": "z"},
             {"S": s0, "turns": ""}, {"S": s0, "turns": "zx"},
-            {"S": _mat(orientation(5).arrow), "turns": "yzy"}]
+            {"S": _mat(orientation(5).arrow), "turns": "yzy"},
+            {"S": [[2, 0, 2], [2, 1, -2]], "turns": "xy"}]
 
 
 def _arrow_hidden(rng: random.Random) -> list[dict]:
+    """Arrows of the 24 orientations and, most of them, arrows of other sizes anywhere
+    (two random rows of integers): the 24 x 363 answers of the cube's arrows, pasted,
+    answer fewer than half."""
     cases = [{"S": _mat(S0), "turns": ""}]
-    for _ in range(9):
-        start = _mat(orientation(rng.randint(1, 24)).arrow)
+    for k in range(10):
+        if k < 3:
+            start = _mat(orientation(rng.randint(1, 24)).arrow)
+        else:
+            start = [[rng.randint(-5, 5) for _ in range(3)] for _ in range(2)]
         cases.append({"S": start, "turns": "".join(rng.choice("xyz")
                                                    for _ in range(rng.randint(1, 5)))})
     return cases
