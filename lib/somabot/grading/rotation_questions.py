@@ -239,9 +239,11 @@ def _table_visible() -> list[dict]:
              "label": "the paper's numbering"},
             {"codes": few, "orientations": _orientation_matrices()[::-1],
              "label": "the orientations numbered backwards and only the codes ZZ1 YX- XZ2"},
-            {"codes": other, "orientations": _orientation_matrices(),
+            {"codes": other, "orientations": _orientation_matrices()[5:]
+             + _orientation_matrices()[:5],
              "label": "the codes of another gripper (other symbols, rolls clockwise, the "
-                      "horizontal gripper pointing towards the base)"}]
+                      "horizontal gripper pointing towards the base), the paper's "
+                      "orientation 6 numbered 1"}]
 
 
 def _table_hidden(rng: random.Random) -> list[dict]:
