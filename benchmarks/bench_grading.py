@@ -110,7 +110,8 @@ def _requests() -> list[tuple[str, dict, object]]:
                 cases = Referee(None, seed="bench").cases(q)
                 out.append((qid, {"cells": answer_cells(cells, k), "name": name,
                                   "cases": cases, "arguments": q.arguments,
-                                  "kind": "function" if q.is_function else "value"}, q.uses))
+                                  "kind": "function" if q.is_function else "value"},
+                            q.uses_for(cases)))
     return out
 
 
