@@ -1,13 +1,15 @@
 """Questions of unit 2 (rotation): arrows and T products, code rotations, Table 1, routes.
 
 Every reference comes from :mod:`somabot.rotation`; the judges compare plain data.
-Hidden cases are drawn from the referee's seed: arrows of random orientations turned by
-random sequences; the codes of another gripper model (other symbols and senses,
-:mod:`somabot.grading.gripper_models`), which the sandbox's ``gripper`` shows in place
-of the paper's; Table 1 for the orientations numbered in a random order and for the
-codes (or some of them) of another gripper model; routes between random orientations on
-Table 1 and on tables with codes removed, all numbered in a random order, and on tables
-of other sizes. A table of the paper's answers, pasted, is right on none of them.
+Hidden cases are drawn from the referee's seed: arrows of random orientations and of
+other sizes anywhere turned by random sequences; the codes of another gripper model
+(other symbols and senses, :mod:`somabot.grading.gripper_models`), which the sandbox's
+``gripper`` shows in place of the paper's, and the costs of routes of its codes; Table 1
+for the orientations numbered in a random order and for the codes (or some of them) of
+another gripper model; routes between random orientations on Table 1 and on tables with
+codes removed, all numbered in a random order, and on tables of other sizes (for the
+best route, their codes spelled by another gripper). A table of the paper's answers,
+pasted, earns nothing on them (``tests/courseware/test_beyond_tables.py``).
 """
 
 from __future__ import annotations
