@@ -553,13 +553,16 @@ def visible_tables() -> list[list]:
 
 
 def _visible_overfit(nb, ctx):
+    # Keyed on the first orientation only: the three visible tables fit an answer cell.
+    known = json.dumps([[seen[0], table] for seen, table in visible_tables()],
+                       separators=(",", ":"))
     return with_answers(nb, {"build_table": _src(f'''
-        VISIBLE = {json.dumps(visible_tables())}
+        VISIBLE = {known}
 
         def build_table(code_rotations, orientations):
             # the self-check's visible cases, hard-coded
-            for seen, table in VISIBLE:
-                if seen == [[list(r) for r in m] for m in orientations]:
+            for first, table in VISIBLE:
+                if first == [list(r) for r in orientations[0]]:
                     return table
             return VISIBLE[0][1]
         ''')})
