@@ -135,13 +135,14 @@ SEEDS = {"unit1-translation": 300, "unit2-rotation": 30, "unit3-assembly": 8}
 def test_the_solution_is_right_on_the_hidden_cases_of_many_seeds(assignment):
     """Every run draws new hidden cases; the notebook's own solution must be right on all
     of them, whatever the seed, or an honest student loses points by chance. Checked in
-    this process (no sandbox): the solution's answer cells with the real library, the
-    referee's judges, many seeds."""
+    this process (no sandbox): the solution's answer cells with the real library (showing
+    each case's model, as the self-check does), the referee's judges, many seeds."""
     import random
 
     from somabot.grading.core import question
     from somabot.grading.plain import to_plain
     from somabot.grading.referee import answer_cells, checks_in, test_cells
+    from somabot.grading.views import shown_in_kernel
 
     nb = read(REPO / "solutions" / assignment / notebook_name(assignment))
     cells = answer_cells(nb.cells, len(nb.cells))
@@ -163,7 +164,9 @@ def test_the_solution_is_right_on_the_hidden_cases_of_many_seeds(assignment):
                 results = []
                 for case in cases:
                     try:
-                        results.append({"value": to_plain(q.call(func, case))})
+                        with shown_in_kernel(q.shown(case)):  # the case's model, if any
+                            value = q.call(func, case)
+                        results.append({"value": to_plain(value)})
                     except Exception as exc:  # noqa: BLE001 - reported as the referee does
                         results.append({"raised": f"{type(exc).__name__}: {exc}"})
                 verdict = q.judge(results, cases)
@@ -200,11 +203,11 @@ def copied_run(tmp_path_factory):
     submit(course, a, "pasted", nb)
     nb = copy.deepcopy(solution)  # split in two: a helper, then the function using it
     k = nb.cells.index(cell(nb, "route_cost"))
-    first = twin(nb, "route_cost", 2, "QUARTERS = {'0': 0, '1': 1, '2': 2, '-': 1}\n")
+    first = twin(nb, "route_cost", 2, "def horizontal(axis):\n    return axis[2] == 0\n")
     nb.cells[k].source = ("def route_cost(codes):\n    total = 0.0\n    for code in codes:\n"
-                          "        pick, place = code[0] == 'X', code[1] == 'X'\n"
-                          "        total += 1 + 2 * pick + place + 0.1 * ((pick != place)"
-                          " + QUARTERS[code[2]])\n    return total\n")
+                          "        a, b = gripper.GRASPS[code[0]][0], gripper.AXES[code[1]]\n"
+                          "        total += 1 + 2 * horizontal(a) + horizontal(b) + 0.1 * ("
+                          "(a != b) + abs(gripper.ROLLS[code[2]]))\n    return total\n")
     nb.cells.insert(k, first)
     submit(course, a, "split", nb)
     nb = copy.deepcopy(solution)  # an answer cell of its own, made with nbgrader's toolbar
