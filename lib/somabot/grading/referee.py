@@ -154,7 +154,7 @@ class Referee:
         request = {"cells": run, "name": name, "cases": cases if q.is_function else [],
                    "arguments": q.arguments,
                    "kind": "function" if q.is_function else "value"}
-        outcome = self.sandbox.run(request, q.uses)
+        outcome = self.sandbox.run(request, q.uses_for(cases))
         verdict = self._verdict(outcome, q, name, cells, run, cases)
         return Graded(qid, q.title, Verdict(verdict.score, _bounded(verdict.message)),
                       outcome.seconds)

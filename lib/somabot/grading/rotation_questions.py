@@ -1,10 +1,15 @@
 """Questions of unit 2 (rotation): arrows and T products, code rotations, Table 1, routes.
 
 Every reference comes from :mod:`somabot.rotation`; the judges compare plain data.
-Hidden cases are drawn from the referee's seed: arrows of random orientations turned by
-random sequences, the codes in a random order, Table 1 for the orientations numbered in
-a random order and for random subsets of the codes, routes between random orientations
-on the full table and on tables with codes removed.
+Hidden cases are drawn from the referee's seed: arrows of random orientations and of
+other sizes anywhere turned by random sequences; the codes of another gripper model
+(other symbols and senses, :mod:`somabot.grading.gripper_models`), which the sandbox's
+``gripper`` shows in place of the paper's, and the costs of routes of its codes; Table 1
+for the orientations numbered in a random order and for the codes (or some of them) of
+another gripper model; routes between random orientations on Table 1 and on tables with
+codes removed, all numbered in a random order, and on tables of other sizes (for the
+best route, their codes spelled by another gripper). A table of the paper's answers,
+pasted, earns nothing on them (``tests/courseware/test_beyond_tables.py``).
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ from somabot.grading.core import (
     shape_of,
     wrong,
 )
+from somabot.grading.gripper_models import PAPER_MODEL, GripperModel, random_model
 from somabot.grading.views import Uses
 from somabot.rotation import gripper, routes, table1
 from somabot.rotation.orientations import PRINTED_T, S0, T_X, T_Y, T_Z, orientation
@@ -48,18 +54,25 @@ def _turned(s, turns: str, matrices=_TURNS) -> list[list[int]]:
 # --- arrows and T products ---------------------------------------------------------
 
 def _arrow_visible() -> list[dict]:
-    """Each axis alone, no turn, and sequences whose order matters, from Fig. 2's arrow
-    and from another orientation."""
+    """Each axis alone, no turn, and sequences whose order matters, from Fig. 2's arrow,
+    from another orientation and from an arrow of another size."""
     s0 = _mat(S0)
     return [{"S": s0, "turns": "x"}, {"S": s0, "turns": "y"}, {"S": s0, "turns": "z"},
             {"S": s0, "turns": ""}, {"S": s0, "turns": "zx"},
-            {"S": _mat(orientation(5).arrow), "turns": "yzy"}]
+            {"S": _mat(orientation(5).arrow), "turns": "yzy"},
+            {"S": [[2, 0, 2], [2, 1, -2]], "turns": "xy"}]
 
 
 def _arrow_hidden(rng: random.Random) -> list[dict]:
+    """Arrows of the 24 orientations and, most of them, arrows of other sizes anywhere
+    (two random rows of integers): the 24 x 363 answers of the cube's arrows, pasted,
+    answer fewer than half."""
     cases = [{"S": _mat(S0), "turns": ""}]
-    for _ in range(9):
-        start = _mat(orientation(rng.randint(1, 24)).arrow)
+    for k in range(10):
+        if k < 3:
+            start = _mat(orientation(rng.randint(1, 24)).arrow)
+        else:
+            start = [[rng.randint(-5, 5) for _ in range(3)] for _ in range(2)]
         cases.append({"S": start, "turns": "".join(rng.choice("xyz")
                                                    for _ in range(rng.randint(1, 5)))})
     return cases
@@ -153,10 +166,26 @@ register(Question("rotation.T_y", "Counter-clockwise T_y", _judge_t_y,
 
 # --- the rotation of each code -------------------------------------------------------
 
-def _check_code(got, code) -> str | None:
+def _code_case(code: str, model: GripperModel = PAPER_MODEL) -> dict:
+    return {"code": code, "model": model.to_plain()}
+
+
+def _model_of(case: dict) -> GripperModel:
+    return GripperModel.from_plain(case["model"])
+
+
+def _describe_code(case: dict) -> str:
+    model = _model_of(case)
+    return f"code {case['code']}" + ("" if model.is_paper else
+                                     f" of the gripper with {model.describe()}")
+
+
+def _check_code(got, case) -> str | None:
+    code, model = case["code"], _model_of(case)
+    where = _describe_code(case)
     if not is_int_matrix(got, 3, 3):
-        return f"for {code} you returned {shape_of(got)}; a rotation is a 3x3 matrix of integers"
-    m = gripper.code_manipulation(code)
+        return f"for {where} you returned {shape_of(got)}; a rotation is a 3x3 matrix of integers"
+    m = model.manipulation(code)
     expected = _mat(m.rotation)
     got = as_int_matrix(got)
     if got == expected:
@@ -166,26 +195,54 @@ def _check_code(got, code) -> str | None:
     elif got == _mat(m.roll @ m.pitch):
         hint = ("that is roll then pitch; the gripper pitches first (its new axis), then "
                 "rolls: G = pitch x roll")
+    elif not model.is_paper and got == PAPER_MODEL.rotations().get(code):
+        hint = ("that is the paper's gripper; read the grasp, the new axis and the roll "
+                "from gripper.GRASPS, gripper.AXES and gripper.ROLLS when called")
     else:
         hint = (f"the code is grasp {code[0]}, new axis {code[1]}, roll {code[2]}: pitch "
                 f"{_mat(m.pitch)} then roll {_mat(m.roll)}")
-    return f"{code}: you returned {got}, the gripper model gives {expected}; {hint}"
+    return f"{where}: you returned {got}, the gripper model gives {expected}; {hint}"
 
 
-def _code_hidden(rng: random.Random) -> list[str]:
-    codes = list(gripper.codes())
+def _code_hidden(rng: random.Random) -> list[dict]:
+    """Every code of one other gripper model, in a random order."""
+    model = random_model(rng)
+    codes = list(model.codes())
     rng.shuffle(codes)
-    return codes
+    return [_code_case(c, model) for c in codes]
+
+
+def _code_shows(case: dict) -> dict:
+    model = _model_of(case)
+    return {} if model.is_paper else model.shown()
 
 
 #: A roll alone, a pitch alone, a pitch and a roll together (the order tells), each grasp,
 #: a roll the other way round and a half roll about the horizontal gripper's axis.
 CODE_VISIBLE = ("ZZ1", "ZX0", "YX1", "XZ-", "XX2")
 
+#: The other gripper of the self-check: other symbols for the grasps (D, E from above,
+#: H horizontal), the axes (D down, H horizontal) and the rolls, rolls clockwise, and
+#: the horizontal gripper pointing towards the base (-X).
+OTHER_GRIPPER = GripperModel(grasps=(("D", "Z"), ("E", "Y"), ("H", "X")),
+                             axes=(("D", "Z"), ("H", "X")),
+                             rolls=(("0", "0"), ("1", "1"), ("2", "2"), ("3", "-")),
+                             roll_sense=-1, horizontal_axis=-1)
+#: Its codes in the self-check: the paper's ZZ1, YX1, XZ- and XX2, spelled its way.
+OTHER_VISIBLE = tuple(OTHER_GRIPPER.spelling(c) for c in ("ZZ1", "YX1", "XZ-", "XX2"))
+
+
+def _code_visible() -> list[dict]:
+    return ([_code_case(c) for c in CODE_VISIBLE]
+            + [_code_case(c, OTHER_GRIPPER) for c in OTHER_VISIBLE])
+
+
 function_question(
-    "rotation.code_rotation", "Rotation of a code", _check_code, lambda c: f"code {c}",
-    visible=lambda: list(CODE_VISIBLE),
+    "rotation.code_rotation", "Rotation of a code", _check_code, _describe_code,
+    visible=_code_visible,
     hidden=_code_hidden,
+    arguments=("code",),
+    shows=_code_shows,
     uses=Uses((_NUMPY, "from somabot.rotation import gripper"),
               {"somabot.rotation.gripper": ("GRASPS", "AXES", "ROLLS", "quarter_turn")}))
 
@@ -216,24 +273,37 @@ def _orientation_matrices() -> list[list[list[int]]]:
 def _table_visible() -> list[dict]:
     rots = _rotations()
     few = {c: rots[c] for c in ("ZZ1", "YX-", "XZ2")}
+    other = OTHER_GRIPPER.rotations()
     return [{"codes": rots, "orientations": _orientation_matrices(),
              "label": "the paper's numbering"},
             {"codes": few, "orientations": _orientation_matrices()[::-1],
-             "label": "the orientations numbered backwards and only the codes ZZ1 YX- XZ2"}]
+             "label": "the orientations numbered backwards and only the codes ZZ1 YX- XZ2"},
+            {"codes": other, "orientations": _orientation_matrices()[5:]
+             + _orientation_matrices()[:5],
+             "label": "the codes of another gripper (other symbols, rolls clockwise, the "
+                      "horizontal gripper pointing towards the base), the paper's "
+                      "orientation 6 numbered 1"}]
 
 
 def _table_hidden(rng: random.Random) -> list[dict]:
-    rots, mats = _rotations(), _orientation_matrices()
+    """The codes of other gripper models (the paper's Table 1 is none of these tables)
+    and the orientations numbered in random orders."""
+    mats = _orientation_matrices()
     shuffled = mats[:]
     rng.shuffle(shuffled)
-    some = dict(sorted(rng.sample(sorted(rots.items()), rng.randint(3, 7))))
-    fewer = dict(sorted(rng.sample(sorted(rots.items()), rng.randint(2, 6))))
+    rots = random_model(rng).rotations()
+    others = random_model(rng).rotations()
+    some = dict(sorted(rng.sample(sorted(others.items()), rng.randint(3, 7))))
+    fewer = dict(sorted(rng.sample(sorted(others.items()), rng.randint(2, 6))))
     return [
         {"codes": rots, "orientations": shuffled,
-         "label": "the orientations numbered in another order"},
-        {"codes": some, "orientations": mats, "label": f"only the codes {' '.join(some)}"},
+         "label": "the codes of another gripper and the orientations numbered in another "
+                  "order"},
+        {"codes": some, "orientations": mats,
+         "label": f"only the codes {' '.join(some)} of another gripper"},
         {"codes": fewer, "orientations": shuffled[::-1],
-         "label": f"another numbering and only the codes {' '.join(fewer)}"},
+         "label": f"another numbering and only the codes {' '.join(fewer)} of another "
+                  "gripper"},
     ]
 
 
@@ -314,31 +384,99 @@ def _fewer(a: int, b: int) -> dict:
             "label": f"Table 1 with only the codes {' '.join(FEWER_CODES)}"}
 
 
+def table_of_moves(n: int, moves: dict[str, list[int]]) -> list[list[str]]:
+    """A table like Table 1 for ``n`` orientations: code ``c`` turns orientation ``i``
+    into ``moves[c][i - 1]`` (each code a permutation, as in Table 1)."""
+    rows = [["I" if i == j else "0" for j in range(n)] for i in range(n)]
+    for code, targets in moves.items():
+        for i, j in enumerate(targets):
+            if j - 1 != i and rows[i][j - 1] == "0":
+                rows[i][j - 1] = code
+    return rows
+
+
+#: The visible cases' table of another size: six orientations, ZZ1 going round them,
+#: XZ2 swapping opposite ones and YX1 a third permutation.
+SIX_MOVES = {"ZZ1": [2, 3, 4, 5, 6, 1], "XZ2": [4, 5, 6, 1, 2, 3], "YX1": [3, 1, 2, 6, 4, 5]}
+
+
+def _six(a: int, b: int) -> dict:
+    return {"table": table_of_moves(6, SIX_MOVES), "from": a, "to": b,
+            "label": "a table of 6 orientations"}
+
+
+def renumbered(table: list[list[str]], rng: random.Random) -> list[list[str]]:
+    """``table`` with its orientations numbered in a random order."""
+    n = len(table)
+    new = list(range(n))
+    rng.shuffle(new)
+    rows = [["0"] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(n):
+            rows[new[i]][new[j]] = table[i][j]
+    return rows
+
+
+def _sized_table(rng: random.Random) -> tuple[list[list[str]], int]:
+    """A table like Table 1 of another size (5 to 16 orientations, 3 to 6 of the codes,
+    each a random permutation), every orientation joined to every other."""
+    while True:
+        n = rng.randint(5, 16)
+        codes = rng.sample(gripper.codes(), rng.randint(3, 6))
+        moves = {}
+        for c in codes:
+            targets = list(range(1, n + 1))
+            rng.shuffle(targets)
+            moves[c] = targets
+        t = table_of_moves(n, moves)
+        if all(shortest_routes_of(t, 1, b) and shortest_routes_of(t, b, 1)
+               for b in range(2, n + 1)):
+            return t, n
+
+
 def _route_visible() -> list[dict]:
     """Two steps (six routes), one step, no step, routes into the first and the last
-    orientation, and three steps on a table with fewer codes."""
+    orientation, three steps on a table with fewer codes and routes on a table of
+    another size."""
     t = table1.table()
     return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 1, "to": 2},
             {"table": t, "from": 5, "to": 5}, {"table": t, "from": 17, "to": 1},
-            {"table": t, "from": 3, "to": 24}, _fewer(1, 9)]
+            {"table": t, "from": 3, "to": 24}, _fewer(1, 9), _six(1, 5), _six(6, 2)]
 
 
-def _best_visible() -> list[dict]:
-    """The paper's route, no step, and on the table with fewer codes a cheapest route
-    and two ties (the smaller sequence wins)."""
-    t = table1.table()
-    return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 7, "to": 7},
-            _fewer(1, 15), _fewer(1, 12), _fewer(1, 9)]
+def _pairs_unlike_paper(table: list[list[str]], rng: random.Random, k: int) -> list[tuple]:
+    """``k`` pairs of orientations whose fewest-step routes and best route on ``table``
+    are not those between the same numbers on the paper's Table 1."""
+    paper = table1.table()
+    n = len(table)
+    pairs: list[tuple] = []
+    while len(pairs) < k:
+        a, b = rng.randint(1, n), rng.randint(1, n)
+        if a != b and (shortest_routes_of(table, a, b) != shortest_routes_of(paper, a, b)
+                       and best_route_of(table, a, b) != best_route_of(paper, a, b)):
+            pairs.append((a, b))
+    return pairs
 
 
 def _route_hidden(rng: random.Random) -> list[dict]:
-    full = table1.table()
-    cases = [{"table": full, "from": a, "to": a} for a in (rng.randint(1, 24),)]
-    cases += [{"table": full, "from": rng.randint(1, 24), "to": rng.randint(1, 24)}
-              for _ in range(5)]
+    """Table 1 and Table 1 with codes removed, each numbered in a random order, and a
+    table of another size, between orientations where the paper's routes are not the
+    answer: no table of the paper's routes answers any of them but the route from an
+    orientation to itself."""
+    full = renumbered(table1.table(), rng)
+    where = "Table 1 with the orientations numbered in another order"
+    a = rng.randint(1, 24)
+    cases = [{"table": full, "from": a, "to": a, "label": where}]
+    cases += [{"table": full, "from": a, "to": b, "label": where}
+              for a, b in _pairs_unlike_paper(full, rng, 4)]
     reduced, kept = _reduced_table(rng)
-    cases += [{"table": reduced, "from": rng.randint(1, 24), "to": rng.randint(1, 24),
-               "label": f"Table 1 with only the codes {kept}"} for _ in range(3)]
+    reduced = renumbered(reduced, rng)
+    cases += [{"table": reduced, "from": a, "to": b,
+               "label": f"Table 1 with only the codes {kept}, numbered in another order"}
+              for a, b in _pairs_unlike_paper(reduced, rng, 3)]
+    sized, n = _sized_table(rng)
+    cases += [{"table": sized, "from": a, "to": b, "label": f"a table of {n} orientations"}
+              for a, b in _pairs_unlike_paper(sized, rng, 3)]
     return cases
 
 
@@ -386,8 +524,28 @@ function_question(
     uses=Uses((_NUMPY,)))
 
 
-def _cost_breakdown(code: str) -> str:
-    m = gripper.code_manipulation(code)
+#: What the cost questions may use: the gripper model's three tables, which say what a
+#: code's symbols mean (when graded, another gripper's).
+GRIPPER_TABLES = Uses((_NUMPY, "from somabot.rotation import gripper"),
+                      {"somabot.rotation.gripper": ("GRASPS", "AXES", "ROLLS")})
+
+
+def _case_model(case: dict) -> GripperModel:
+    return GripperModel.from_plain(case["model"]) if "model" in case else PAPER_MODEL
+
+
+def _model_shows(case: dict) -> dict:
+    model = _case_model(case)
+    return {} if model.is_paper else model.shown()
+
+
+def _codes_cost(codes: list[str], model: GripperModel = PAPER_MODEL) -> float:
+    """The cost of the model's codes: the same motions as the paper's spellings."""
+    return routes.DEFAULT_COST.route_cost([model.paper_spelling(c) for c in codes])
+
+
+def _cost_breakdown(code: str, model: GripperModel = PAPER_MODEL) -> str:
+    m = model.manipulation(code)
     c = routes.DEFAULT_COST
     parts = [f"step {c.step:g}"]
     if m.grasp_axis[2] == 0:
@@ -397,59 +555,120 @@ def _cost_breakdown(code: str) -> str:
     turns = (m.grasp_axis != m.place_axis) + abs(m.roll_quarters)
     if turns:
         parts.append(f"{turns} quarter turn(s) x {c.quarter_turn:g}")
-    return f"{code} = " + " + ".join(parts) + f" = {c.code_cost(code):g}"
+    return f"{code} = " + " + ".join(parts) + f" = {_codes_cost([code], model):g}"
 
 
-def _check_cost(got, codes) -> str | None:
-    expected = routes.DEFAULT_COST.route_cost(codes)
+def _describe_cost(case: dict) -> str:
+    model = _case_model(case)
+    return f"the codes {case['codes']}" + ("" if model.is_paper else
+                                           f" of the gripper with {model.describe()}")
+
+
+def _check_cost(got, case) -> str | None:
+    codes, model = case["codes"], _case_model(case)
+    expected = _codes_cost(codes, model)
+    where = _describe_cost(case)
     if type(got) not in (int, float) or not math.isfinite(got):
-        return f"for {codes} you returned {shape_of(got)}; a cost is a finite number"
+        return f"for {where} you returned {shape_of(got)}; a cost is a finite number"
     if abs(got - expected) > 1e-6:
-        detail = "; ".join(_cost_breakdown(c) for c in codes) or "no step costs nothing"
-        return f"for {codes} you returned {got:g}, expected {expected:g} ({detail})"
+        detail = "; ".join(_cost_breakdown(c, model) for c in codes) or "no step costs nothing"
+        return f"for {where} you returned {got:g}, expected {expected:g} ({detail})"
     return None
 
 
-def _cost_hidden(rng: random.Random) -> list[list[str]]:
-    codes = list(gripper.codes())
-    return [[]] + [[rng.choice(codes) for _ in range(rng.randint(1, 3))] for _ in range(9)]
+def _cost_like_paper(model: GripperModel) -> list[str]:
+    """The model's codes a table of the paper's codes' costs gets right."""
+    paper = set(gripper.codes())
+    return [c for c in model.codes() if c in paper and _codes_cost([c], model) == _codes_cost([c])]
+
+
+def _cost_hidden(rng: random.Random) -> list[dict]:
+    """Routes of another gripper's codes, none of which costs what the paper's code of
+    the same spelling costs."""
+    model = random_model(rng)
+    while _cost_like_paper(model):
+        model = random_model(rng)
+    codes = list(model.codes())
+    lists = [[]] + [[rng.choice(codes) for _ in range(rng.randint(1, 3))] for _ in range(9)]
+    return [{"codes": c, "model": model.to_plain()} for c in lists]
 
 
 #: The paper's route, a roll alone, no code, a horizontal pick with a pitch and a half
 #: roll, a horizontal pick and place without a pitch, a horizontal place alone.
 COST_VISIBLE = (("YX1", "ZZ-"), ("ZZ1",), (), ("XZ2",), ("XX2",), ("ZX0", "ZZ2"))
+#: The same motions on the self-check's other gripper (rolls the other way round).
+COST_OTHER = (("YX1", "ZZ-"), ("ZZ1",), ("XZ2",), ("ZX0", "ZZ2"))
+
+
+def _cost_visible() -> list[dict]:
+    other = OTHER_GRIPPER.to_plain()
+    return ([{"codes": list(c)} for c in COST_VISIBLE]
+            + [{"codes": [OTHER_GRIPPER.spelling(k) for k in c], "model": other}
+               for c in COST_OTHER])
+
 
 function_question(
-    "rotation.route_cost", "Cost of a route", _check_cost, lambda c: f"the codes {c}",
-    visible=lambda: [list(c) for c in COST_VISIBLE],
+    "rotation.route_cost", "Cost of a route", _check_cost, _describe_cost,
+    visible=_cost_visible,
     hidden=_cost_hidden,
-    uses=Uses((_NUMPY,)))
+    arguments=("codes",),
+    shows=_model_shows,
+    uses=GRIPPER_TABLES)
 
 
-def best_route_of(table: list[list[str]], a: int, b: int) -> tuple[int, ...]:
-    """The cheapest fewest-step route (ties: the smaller sequence), the reference."""
+def best_route_of(table: list[list[str]], a: int, b: int,
+                  model: GripperModel = PAPER_MODEL) -> tuple[int, ...]:
+    """The cheapest fewest-step route (ties: the smaller sequence), the reference; the
+    table's codes are ``model``'s."""
     def cost(r):
-        return routes.DEFAULT_COST.route_cost([table[u - 1][v - 1] for u, v in zip(r, r[1:])])
+        return _codes_cost([table[u - 1][v - 1] for u, v in zip(r, r[1:])], model)
 
     return min(shortest_routes_of(table, a, b), key=lambda r: (round(cost(r), 6), r))
 
 
+def respelled(table: list[list[str]], model: GripperModel) -> list[list[str]]:
+    """``table`` with its (paper) codes spelled as ``model`` spells the same motions."""
+    return [[v if v in ("0", "I") else model.spelling(v) for v in row] for row in table]
+
+
+def _other_gripper(case: dict, model: GripperModel) -> dict:
+    label = case.get("label", "Table 1")
+    return dict(case, table=respelled(case["table"], model), model=model.to_plain(),
+                label=f"{label}, the codes of another gripper")
+
+
+def _best_visible() -> list[dict]:
+    """The paper's route, no step, and on the table with fewer codes a cheapest route
+    and two ties (the smaller sequence wins), on a table of another size, and a table
+    of the self-check's other gripper's codes."""
+    t = table1.table()
+    return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 7, "to": 7},
+            _fewer(1, 15), _fewer(1, 12), _fewer(1, 9), _six(1, 5), _six(2, 6),
+            _other_gripper(_fewer(1, 15), OTHER_GRIPPER)]
+
+
+def _best_hidden(rng: random.Random) -> list[dict]:
+    """The routes' hidden cases with every code spelled by another gripper."""
+    model = random_model(rng)
+    return [_other_gripper(c, model) for c in _route_hidden(rng)]
+
+
 def _check_best(got, case) -> str | None:
     a, b, table = case["from"], case["to"], case["table"]
+    model = _case_model(case)
     where = _route_case(case)
     if type(got) is not list or any(type(v) is not int for v in got):
         return (f"{where} you returned {shape_of(got)}; give the route as the list of "
                 "orientations visited")
-    best = best_route_of(table, a, b)
+    best = best_route_of(table, a, b, model)
     if tuple(got) == best:
         return None
 
     def codes(r):
         return [table[u - 1][v - 1] for u, v in zip(r, r[1:])]
 
-    price = routes.DEFAULT_COST.route_cost
     if tuple(got) in set(shortest_routes_of(table, a, b)):
-        mine, theirs = price(codes(got)), price(codes(best))
+        mine, theirs = _codes_cost(codes(got), model), _codes_cost(codes(best), model)
         why = (f"it costs {mine:g}" if mine > theirs else
                f"it costs the same ({mine:g}); ties go to the smaller sequence")
         return (f"{where} you chose {_arrow_path(got)} ({' '.join(codes(got))}), but "
@@ -461,9 +680,10 @@ def _check_best(got, case) -> str | None:
 function_question(
     "rotation.best_route", "Best route", _check_best, _route_case,
     visible=_best_visible,
-    hidden=_route_hidden,
+    hidden=_best_hidden,
     arguments=("table", "from", "to"),
-    uses=Uses((_NUMPY,)))
+    shows=_model_shows,
+    uses=GRIPPER_TABLES)
 
 
 # --- programming a rotation, graded in MuJoCo ----------------------------------------
