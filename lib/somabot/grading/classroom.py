@@ -38,7 +38,7 @@ from somabot.errors import InputError
 from somabot.grading import class_report as cr
 from somabot.grading.cluster import ExternalCluster, InBackground, cluster_client, ready_workers
 from somabot.grading.course import Course, Submission, check_course_dir
-from somabot.grading.task import grade_submission
+from somabot.grading.task import grade_submission, stop_grading
 
 #: Default bound on grading one submission on a worker, in seconds.
 DEFAULT_TIMEOUT = 1200.0
@@ -123,14 +123,13 @@ def _grade(course: Course, todo: list[Submission], outcomes: dict, tick, *, work
         tick(None)
         with _sigterm_interrupts():
             report.workers = ready_workers(client, external, unsafe=course.unsafe)
-            futures = []
+            futures, by_key = [], {}
             try:
                 snapshot = client.scatter(course.snapshot(), broadcast=True)
-                by_key = {}
                 for sub, job in gradable:
-                    fut = client.submit(grade_submission, job, snapshot, timeout, pure=False,
-                                        key=f"somabot-grade-{sub.student}-"
-                                            f"{secrets.token_hex(4)}")
+                    key = f"somabot-grade-{sub.student}-{secrets.token_hex(4)}"
+                    fut = client.submit(grade_submission, dict(job, task=key), snapshot,
+                                        timeout, pure=False, key=key)
                     by_key[fut.key] = sub
                     futures.append(fut)
                 for fut in as_completed(futures):
@@ -143,6 +142,8 @@ def _grade(course: Course, todo: list[Submission], outcomes: dict, tick, *, work
             except KeyboardInterrupt:
                 with contextlib.suppress(Exception):
                     client.cancel(futures)
+                with contextlib.suppress(Exception):  # the workers can then close at once
+                    client.run(stop_grading, list(by_key))
                 return True
         return False
     finally:

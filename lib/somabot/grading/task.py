@@ -64,6 +64,21 @@ def can_fork_grading_processes() -> str | None:
     return None
 
 
+#: The grading processes this worker runs now, by their job's ``task`` name (so that an
+#: interrupted run can stop its own at once: :func:`stop_grading`).
+_RUNNING: dict = {}
+
+
+def stop_grading(tasks: list[str]) -> int:
+    """Kill the grading processes of ``tasks`` running on this worker (the driver calls
+    it on every worker when the run is interrupted: a task's thread would otherwise wait
+    for its grading process, up to the timeout, before the worker can close)."""
+    procs = [_RUNNING[t] for t in tasks if t in _RUNNING]
+    for proc in procs:
+        _kill(proc)
+    return len(procs)
+
+
 def grade_submission(job: dict, snapshot: bytes, timeout: float) -> dict:
     """The Dask task: ``job``'s notebooks graded in a grading process (see the module
     doc). Returns ``{"student", "status", "seconds", "worker", "notebooks": {name:
@@ -93,6 +108,7 @@ def _in_grading_process(job: dict, snapshot: bytes, timeout: float, scratch: str
                        name=f"somabot-grade-{job['student']}")
     proc.start()
     send.close()
+    _RUNNING[job.get("task")] = proc
     try:
         if receive.poll(timeout):
             try:
@@ -106,6 +122,7 @@ def _in_grading_process(job: dict, snapshot: bytes, timeout: float, scratch: str
                                              for name in job["notebooks"]},
                     "error": f"grading took longer than {timeout:g} s and was stopped"}
     finally:
+        _RUNNING.pop(job.get("task"), None)
         receive.close()
         _kill(proc)
         proc.join()
