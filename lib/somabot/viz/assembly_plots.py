@@ -12,8 +12,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import networkx as nx
+import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.patches import FancyArrowPatch, Patch, Rectangle
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, FancyArrowPatch, Patch, Rectangle
 
 from somabot.assembly.figures import Plan
 from somabot.assembly.grasp import BLANK, GraspScan
@@ -63,9 +65,9 @@ def plot_plan_layers(plan: Plan, colours: Mapping[str, str] | None = None) -> Fi
         ax.set_yticks([i + 0.5 for i in range(ny)], [str(i) for i in range(ny)])
         ax.set_xticks(range(nx_ + 1), minor=True)
         ax.set_yticks(range(ny + 1), minor=True)
-        ax.tick_params(which="both", labelsize=7, length=0)
+        ax.tick_params(which="both", labelsize=10, length=0)
         ax.grid(True, which="minor", color="#cccccc", lw=0.5)
-        ax.set_title(f"layer z = {z}", fontsize=9)
+        ax.set_title(f"layer z = {z}", fontsize=10)
     fig.suptitle(f"{plan.name}: x right, y down, layers bottom-up", fontsize=10)
     return fig
 
@@ -80,60 +82,139 @@ def _levels(graph: nx.DiGraph) -> dict:
     return level
 
 
-def plot_order_graph(graph: nx.DiGraph, order: AssemblyOrder | None = None,
-                     colours: Mapping[str, str] | None = None) -> Figure:
-    """The on-top-of graph, drawn bottom-up (terminal vertices low), with the sequence
-    numbers of ``order`` on the vertices, or the cycle's edges in red."""
-    order = order or terminal_vertex_sequence(graph)
-    colours = dict(colours or part_colours(graph.nodes))
-    fig = Figure(figsize=(4.5, 3.6), layout="constrained")
-    ax = fig.subplots()
-    if order.assemblable:
+#: Radius of a vertex of the order graph, in layout units (vertices one unit apart).
+NODE_RADIUS = 0.27
+#: Bends tried for an edge, smallest first (matplotlib's ``arc3`` ``rad``).
+_BENDS = (0.0, 0.18, -0.18, 0.32, -0.32, 0.5, -0.5, 0.7, -0.7)
+
+
+def _arc_points(a, b, rad: float, n: int = 40) -> np.ndarray:
+    """Points of the quadratic Bezier curve matplotlib's ``arc3,rad=...`` draws from a
+    to b (control point: the midpoint moved by ``rad`` times the chord, turned)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    control = (a + b) / 2 + rad * np.array([d[1], -d[0]])
+    t = np.linspace(0, 1, n)[:, None]
+    return (1 - t) ** 2 * a + 2 * (1 - t) * t * control + t ** 2 * b
+
+
+def edge_clearance(pos: Mapping, edge, rad: float) -> float:
+    """The smallest distance from the drawn edge to a vertex other than its two ends
+    (layout units); more than :data:`NODE_RADIUS` means the edge misses every vertex."""
+    u, v = edge
+    pts = _arc_points(pos[u], pos[v], rad)
+    others = [np.asarray(p, float) for w, p in pos.items() if w not in (u, v)]
+    if not others:
+        return float("inf")
+    return float(min(np.min(np.linalg.norm(pts - o, axis=1)) for o in others))
+
+
+def order_graph_layout(graph: nx.DiGraph) -> tuple[dict, dict]:
+    """Where each vertex of the on-top-of graph goes and how much each edge bends.
+
+    Vertices stand in rows by height (terminal vertices at the bottom), ordered in
+    each row by the mean place of their neighbours (fewer crossings), a cyclic graph
+    on a circle; an edge that would pass through a vertex is bent (the least bend that
+    clears every vertex by half a radius). Returns ``(pos, rad)``."""
+    if nx.is_directed_acyclic_graph(graph):
         level = _levels(graph)
         rows: dict[int, list] = {}
         for v in sorted(graph, key=str):
             rows.setdefault(level[v], []).append(v)
-        pos = {v: (k - (len(vs) - 1) / 2, lev) for lev, vs in rows.items()
-               for k, v in enumerate(vs)}
+        x = {v: k for vs in rows.values() for k, v in enumerate(vs)}
+        undirected = graph.to_undirected()
+        for _ in range(4):  # barycentre sweeps, bottom-up then top-down
+            for lev in sorted(rows) + sorted(rows, reverse=True):
+                vs = rows[lev]
+                bary = {v: np.mean([x[w] for w in undirected[v]]) if undirected[v] else x[v]
+                        for v in vs}
+                vs.sort(key=lambda v: (bary[v], str(v)))
+                x.update({v: k for k, v in enumerate(vs)})
+        pos = {v: (k - (len(vs) - 1) / 2 + 0.25 * (lev % 2), float(lev))
+               for lev, vs in rows.items() for k, v in enumerate(vs)}
     else:
-        pos = nx.circular_layout(sorted(graph, key=str))
+        ring = nx.circular_layout(sorted(graph, key=str))
+        pos = {v: tuple(float(c) * 1.3 for c in p) for v, p in ring.items()}
+    rad = {}
+    for e in graph.edges:
+        clear = [r for r in _BENDS if edge_clearance(pos, e, r) > 1.5 * NODE_RADIUS]
+        rad[e] = clear[0] if clear else max(_BENDS, key=lambda r: edge_clearance(pos, e, r))
+    return pos, rad
+
+
+def plot_order_graph(graph: nx.DiGraph, order: AssemblyOrder | None = None,
+                     colours: Mapping[str, str] | None = None) -> Figure:
+    """The on-top-of graph, drawn bottom-up (terminal vertices low), with the sequence
+    number of ``order`` inside each vertex, or the cycle's edges in red. No edge passes
+    through a vertex (see :func:`order_graph_layout`)."""
+    order = order or terminal_vertex_sequence(graph)
+    colours = dict(colours or part_colours(graph.nodes))
+    pos, rad = order_graph_layout(graph)
+    xs = [p[0] for p in pos.values()]
+    ys = [p[1] for p in pos.values()]
+    pad = 0.55
+    width, height = max(xs) - min(xs) + 2 * pad, max(ys) - min(ys) + 2 * pad
+    scale = min(0.95, 4.6 / width)  # inches per layout unit
+    fig = Figure(figsize=(max(4.6, width * scale), height * scale + 0.7))
+    ax = fig.add_axes((0, 0, 1, 1 - 0.7 / (height * scale + 0.7)))
     cyc = order.cycle
     cycle_edges = {(cyc[k], cyc[(k + 1) % len(cyc)]) for k in range(len(cyc))} if cyc else set()
-    normal = [e for e in graph.edges if e not in cycle_edges]
-    nx.draw_networkx_nodes(graph, pos, ax=ax, node_color=[colours[v] for v in graph],
-                           edgecolors="black", node_size=650)
-    nx.draw_networkx_labels(graph, pos, ax=ax, font_weight="bold")
-    nx.draw_networkx_edges(graph, pos, edgelist=normal, ax=ax, arrows=True, arrowsize=15,
-                           node_size=650, connectionstyle="arc3,rad=0.08")
-    if cycle_edges:
-        nx.draw_networkx_edges(graph, pos, edgelist=sorted(cycle_edges), ax=ax, arrows=True,
-                               arrowsize=18, width=2.2, edge_color="#c0392b", node_size=650,
-                               connectionstyle="arc3,rad=0.15")
+    circles = {}
+    number = {v: k for k, v in enumerate(order.sequence, start=1)} if order.assemblable else {}
+    for v, (x, y) in pos.items():
+        circles[v] = Circle((x, y), NODE_RADIUS, facecolor=colours[v], edgecolor="black",
+                            lw=1.2, zorder=2)
+        ax.add_patch(circles[v])
+        if v in number:
+            ax.text(x, y + 0.07, str(v), ha="center", va="center", fontsize=12,
+                    fontweight="bold", zorder=3)
+            ax.text(x, y - 0.13, f"#{number[v]}", ha="center", va="center", fontsize=9,
+                    zorder=3)
+        else:
+            ax.text(x, y, str(v), ha="center", va="center", fontsize=12, fontweight="bold",
+                    zorder=3)
+    for e in graph.edges:
+        red = e in cycle_edges
+        ax.add_patch(FancyArrowPatch(
+            pos[e[0]], pos[e[1]], patchA=circles[e[0]], patchB=circles[e[1]],
+            connectionstyle=f"arc3,rad={rad[e]}", arrowstyle="-|>",
+            mutation_scale=18 if red else 15, lw=2.2 if red else 1.2,
+            color="#c0392b" if red else "black", shrinkA=1, shrinkB=1, zorder=1))
     if order.assemblable:
-        for k, v in enumerate(order.sequence, start=1):
-            x, y = pos[v]
-            # Clear of the node (its radius is about 13 points at node_size 650).
-            ax.annotate(f"#{k}", (x, y), xytext=(19, 15), textcoords="offset points",
-                        fontsize=8, color="#333333", ha="left", va="bottom")
-        title = "on top of: i -> j (i above j); placed in order " + " ".join(
-            str(v) for v in order.sequence)
+        title = ("on top of: i \u2192 j (i above j); #k: placed k-th\norder "
+                 + " ".join(str(v) for v in order.sequence))
     else:
-        title = "cyclic: cannot be built top-down (" + " -> ".join(map(str, cyc + cyc[:1])) + ")"
-    ax.set_title(title, fontsize=9)
+        title = ("cyclic: cannot be built top-down\n("
+                 + " \u2192 ".join(map(str, cyc + cyc[:1])) + ")")
+    fig.suptitle(title, fontsize=10, y=0.99, va="top")
+    middle, half = (min(xs) + max(xs)) / 2, max(width, 4.6 / scale) / 2
+    ax.set_xlim(middle - half, middle + half)
+    ax.set_ylim(min(ys) - pad, max(ys) + pad)
+    ax.set_aspect("equal", adjustable="datalim")
     ax.set_axis_off()
-    ax.margins(0.2)
     return fig
+
+
+#: Size of one square of a grasp label matrix (inches): every matrix at one scale.
+GRASP_CELL_IN = 0.45
 
 
 def plot_grasp_scan(scan: GraspScan) -> Figure:
     """The label matrix (1 = the part's top layer, 2 = placed parts at or above it,
-    0 = empty squares bordering them), candidate runs outlined, the chosen run bold with
-    the fingers' closing direction."""
+    0 = empty squares bordering them), candidate runs outlined dashed, the chosen run
+    bold red with the fingers' closing direction as arrows. Every matrix is drawn at
+    the same scale (:data:`GRASP_CELL_IN` per square), so that matrices side by side
+    compare."""
     m = scan.matrix
     ny, nx_ = m.shape
     x0, y0 = scan.origin
-    fig = Figure(figsize=(max(2.6, 0.55 * nx_ + 1.2), 0.55 * ny + 1.8), layout="constrained")
-    ax = fig.subplots()
+    grid_w, grid_h = GRASP_CELL_IN * nx_, GRASP_CELL_IN * ny
+    left, top, bottom = 0.35, 0.55, 1.25  # ticks; two title lines; the key
+    width = max(grid_w + left + 0.2, 3.3)
+    height = grid_h + top + bottom
+    fig = Figure(figsize=(width, height))
+    ax = fig.add_axes(((width - grid_w) / 2 / width, bottom / height,
+                       grid_w / width, grid_h / height))
     for i in range(ny):
         for j in range(nx_):
             v = int(m[i, j])
@@ -151,24 +232,31 @@ def plot_grasp_scan(scan: GraspScan) -> Figure:
                                edgecolor="#c0392b" if chosen else "#2c3e50",
                                lw=3 if chosen else 1, ls="-" if chosen else "--"))
         if chosen:
+            # The fingers come from the free squares beside the run: short arrows in
+            # the gap between those squares' 0 and the run's edge, over no digit.
             dx, dy = (1, 0) if c.axis == "x" else (0, 1)
             (ax_, ay), (bx, by) = c.cells[0], c.cells[-1]
-            for (fx, fy), (tx, ty) in (((ax_ - dx, ay - dy), (ax_ - 0.45 * dx, ay - 0.45 * dy)),
-                                       ((bx + dx, by + dy), (bx + 0.45 * dx, by + 0.45 * dy))):
+            for (fx, fy), (tx, ty) in (
+                    ((ax_ - 0.78 * dx, ay - 0.78 * dy), (ax_ - 0.46 * dx, ay - 0.46 * dy)),
+                    ((bx + 0.78 * dx, by + 0.78 * dy), (bx + 0.46 * dx, by + 0.46 * dy))):
                 ax.add_patch(FancyArrowPatch((fx, fy), (tx, ty), arrowstyle="-|>",
-                                             mutation_scale=14, color="#c0392b", lw=2))
+                                             mutation_scale=12, color="#c0392b", lw=1.8,
+                                             shrinkA=0, shrinkB=0))
     ax.set_xlim(x0 - 0.5, x0 + nx_ - 0.5)
     ax.set_ylim(y0 + ny - 0.5, y0 - 0.5)  # y downwards, as in the files
-    ax.set_aspect("equal")
     ax.set_xticks(range(x0, x0 + nx_))
     ax.set_yticks(range(y0, y0 + ny))
-    ax.tick_params(labelsize=7, length=0)
+    ax.tick_params(labelsize=10, length=0)
     status = (f"chosen: {scan.chosen_candidate.axis} run at {scan.chosen_candidate.center}"
               if scan.graspable else "no grasp: the part cannot be placed")
-    ax.set_title(f"part {scan.part}, top layer z = {scan.layer}\n{status}", fontsize=9)
-    fig.legend(handles=[Patch(facecolor=LABEL_COLOURS[v], edgecolor="#999999", label=text)
-                        for v, text in ((1, "1 this part's top layer"),
-                                        (2, "2 placed parts, as high or higher"),
-                                        (0, "0 empty, next to them"))],
-               loc="outside lower center", fontsize=7, frameon=False, ncol=1)
+    fig.suptitle(f"part {scan.part}, top layer z = {scan.layer}\n{status}", fontsize=10,
+                 y=1 - 0.05 / height, va="top")
+    handles = [Patch(facecolor=LABEL_COLOURS[v], edgecolor="#999999", label=text)
+               for v, text in ((1, "1 this part's top layer"),
+                               (2, "2 placed parts, as high or higher"),
+                               (0, "0 empty, next to them"))]
+    handles += [Line2D([], [], color="#2c3e50", lw=1, ls="--", label="a run the gripper fits"),
+                Line2D([], [], color="#c0392b", lw=3, label="chosen run; arrows: fingers")]
+    fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0), fontsize=10,
+               frameon=False, ncol=1, handlelength=1.6, borderaxespad=0.1, labelspacing=0.25)
     return fig

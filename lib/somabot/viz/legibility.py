@@ -19,8 +19,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch
+from matplotlib.path import Path
 from matplotlib.text import Annotation, Text
 from matplotlib.transforms import Bbox
+from mpl_toolkits.mplot3d.art3d import Text3D
 
 #: Dots per inch at which figures are saved and shown: 1 inch of figure = 100 screen px.
 SHOWN_DPI = 100
@@ -97,19 +99,26 @@ def _name(t: Text) -> str:
 
 
 def _curves(ax):
-    """The data curves and arrows of a 2-D axes, as (artist, display path, clip box)."""
+    """The data curves and arrows of a 2-D axes, as (artist, polylines in display
+    coordinates, clip box)."""
     for line in ax.lines:
         if not isinstance(line, Line2D) or not line.get_visible():
             continue
         if line.get_linestyle() in ("None", "", " ") or len(line.get_xydata()) < 2:
             continue
         path = line.get_transform().transform_path(line.get_path())
-        yield line, path, ax.bbox if line.get_clip_on() else None
+        yield line, _polylines(path), ax.bbox if line.get_clip_on() else None
     arrows = [p for p in ax.patches if isinstance(p, FancyArrowPatch) and p.get_visible()]
     arrows += [a.arrow_patch for a in ax.texts
                if isinstance(a, Annotation) and a.arrow_patch is not None and a.get_visible()]
     for p in arrows:
-        yield p, p.get_transform().transform_path(p.get_path()), None
+        yield p, _polylines(p.get_transform().transform_path(p.get_path())), None
+
+
+def _polylines(path: Path) -> list:
+    """A display path as plain polylines (curves flattened, CLOSEPOLY's placeholder
+    vertex dropped), which ``Path.intersects_bbox`` reads correctly."""
+    return [poly for poly in path.to_polygons(closed_only=False) if len(poly) >= 2]
 
 
 def measure(fig, dpi: float = SHOWN_DPI) -> Legibility:
@@ -129,11 +138,11 @@ def measure(fig, dpi: float = SHOWN_DPI) -> Legibility:
 
     legends = [lg for lg in fig.findobj(Legend) if lg.get_visible()]
     in_legend = {id(t) for lg in legends for t in lg.findobj(Text)}
-    # Labels whose places are compared: 2-D texts (3-D texts move with the view and
-    # their boxes are not kept after drawing) and legends as whole boxes.
+    # Labels whose places are compared: 2-D texts (a 3-D text's box is not kept after
+    # drawing: it is placed by the view) and legends as whole boxes.
     boxes: list[tuple[object, str, Bbox]] = []
     for t in texts:
-        if id(t) in in_legend or (t.axes is not None and _is_3d(t.axes)):
+        if id(t) in in_legend or isinstance(t, Text3D):
             continue
         boxes.append((t, _name(t), _shrunk(t.get_window_extent(renderer))))
     for lg in legends:
@@ -158,7 +167,7 @@ def measure(fig, dpi: float = SHOWN_DPI) -> Legibility:
                 area = Bbox.intersection(box, clip) if clip is not None else box
                 if area is None or area.width <= 0 or area.height <= 0:
                     continue
-                if path.intersects_bbox(area, filled=False):
+                if any(Path(poly).intersects_bbox(area, filled=False) for poly in path):
                     kind = "an arrow" if isinstance(artist, FancyArrowPatch) else "a curve"
                     overlaps.append(f"{name} overlaps {kind}")
     return Legibility(min_px, smallest_name, tuple(dict.fromkeys(overlaps)))

@@ -1,9 +1,10 @@
 """Matplotlib plots of a recorded run: joint trajectories and the gripper opening.
 
 Measured values are solid, commanded set-points dashed. Thin grey lines mark where a
-part's turn begins (its first program step), so a long run reads part by part; the
-gripper's grasps, releases and drops are markers with a legend, not words that would
-run into each other.
+part's turn begins (its first grasp), named above the plot, so a long run reads part
+by part; the gripper's grasps, releases and drops are markers with a legend, not words
+that would run into each other. Legends stand to the right of the plots, over no
+data.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from somabot.robot import kinematics
 from somabot.robot.kinematics import JOINTS
 
 
-def _statement_marks(ax, result) -> None:
+def _statement_marks(ax, result, label: bool = True) -> None:
     """Grey lines where a new part's turn starts (the first grasp of each part), labelled
     with the part; for a program of one part, every statement's start."""
     firsts: dict[str, float] = {}
@@ -24,8 +25,10 @@ def _statement_marks(ax, result) -> None:
     if len(firsts) > 1:
         for part, t in firsts.items():
             ax.axvline(t, color="0.75", lw=0.8, zorder=0)
-            ax.annotate(part, (t, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -10),
-                        textcoords="offset points", fontsize="small", color="0.4")
+            if label:  # above the plot, clear of the curves and of the legend
+                ax.annotate(part, (t, 1.0), xycoords=("data", "axes fraction"),
+                            xytext=(0, 2), textcoords="offset points", fontsize=10,
+                            color="0.3", ha="center", va="bottom")
         return
     seen = set()
     for seg in result.trajectory.segments:
@@ -39,7 +42,7 @@ def joint_plot(result, ax=None):
     import matplotlib.pyplot as plt
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(8, 3.5))
+        _, ax = plt.subplots(figsize=(7, 3.5))
     log = result.log
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, name in enumerate(JOINTS):
@@ -49,8 +52,8 @@ def joint_plot(result, ax=None):
     _statement_marks(ax, result)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("joint angle (deg)")
-    ax.set_title("Arm joints: measured (solid), commanded (dashed)")
-    ax.legend(loc="upper right", fontsize="small", ncol=5)
+    ax.set_title("Arm joints: measured (solid), commanded (dashed)", pad=16)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), borderaxespad=0, fontsize=10)
     return ax
 
 
@@ -59,7 +62,7 @@ def gripper_plot(result, ax=None):
     import matplotlib.pyplot as plt
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(8, 2.5))
+        _, ax = plt.subplots(figsize=(7, 2.5))
     log = result.log
     ax.plot(log.times, log.opening, lw=1.5, label="measured")
     ax.plot(log.times, log.opening_cmd, lw=1, ls="--", label="commanded")
@@ -69,12 +72,12 @@ def gripper_plot(result, ax=None):
         if times:
             ax.scatter(times, np.interp(times, log.times, log.opening) + 4, marker=marker,
                        s=22, color=colour, zorder=3, label=kind)
-    _statement_marks(ax, result)
+    _statement_marks(ax, result, label=False)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("opening (mm)")
     ax.set_ylim(-2, 80)
     ax.set_title("Gripper opening")
-    ax.legend(loc="upper right", fontsize="small", ncol=5)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), borderaxespad=0, fontsize=10)
     return ax
 
 
@@ -82,15 +85,16 @@ def run_figure(result):
     """Both plots, one above the other, in a new figure."""
     import matplotlib.pyplot as plt
 
-    # Wide: a whole assembly runs for minutes of robot time.
-    fig, (a, b) = plt.subplots(2, 1, figsize=(16, 7.5), sharex=True,
+    # As wide as the report's column (10.5 in at 100 dpi): a whole assembly runs for
+    # minutes of robot time.
+    fig, (a, b) = plt.subplots(2, 1, figsize=(10.5, 6.5), sharex=True,
                                gridspec_kw={"height_ratios": [3, 2]})
     joint_plot(result, a)
     gripper_plot(result, b)
     a.set_xlabel("")
     if len({e.part for e in result.events if e.kind == "grasp"}) > 1:
         a.set_title("Arm joints: measured (solid), commanded (dashed); grey lines: each "
-                    "part's first grasp")
+                    "part's first grasp", pad=16)
     fig.tight_layout()
     return fig
 
@@ -104,7 +108,7 @@ def arm_diagram(joints, ax=None):
 
     q = [float(v) for v in joints]
     if ax is None:
-        _, ax = plt.subplots(figsize=(7.5, 6))
+        _, ax = plt.subplots(figsize=(7, 6))
     t2, t3, t4 = (np.radians(v) for v in q[1:4])
     shoulder = np.array([kinematics.A1, kinematics.D1])
     elbow = shoulder + kinematics.A2 * np.array([np.cos(t2), np.sin(t2)])
@@ -121,26 +125,29 @@ def arm_diagram(joints, ax=None):
         mid = (a + b) / 2
         normal = np.array([-(b - a)[1], (b - a)[0]]) / np.linalg.norm(b - a)
         ax.annotate(name, mid, xytext=tuple(26 * normal), textcoords="offset points",
-                    ha="center", va="center", fontsize=9)
+                    ha="center", va="center", fontsize=10)
     ax.annotate(f"d1 = {kinematics.D1:g}", (0, kinematics.D1 / 2), xytext=(10, 0),
-                textcoords="offset points", ha="left", va="center", fontsize=9)
-    ax.annotate(f"a1 = {kinematics.A1:g}", (kinematics.A1 / 2, kinematics.D1),
-                xytext=(0, -14), textcoords="offset points", ha="center", fontsize=9)
-    for point, name in ((shoulder, "shoulder\n\u03b82"), (elbow, "elbow\n\u03b83"),
-                        (wrist, "pitch \u03b84\nroll \u03b85")):
+                textcoords="offset points", ha="left", va="center", fontsize=10)
+    ax.annotate(f"a1 = {kinematics.A1:g}", (0, kinematics.D1), xytext=(-8, 6),
+                textcoords="offset points", ha="right", va="bottom", fontsize=10)
+    # Each joint's name on the side away from its links.
+    for point, name, offset, va in ((shoulder, "shoulder \u03b82", (12, -4), "top"),
+                                    (elbow, "elbow \u03b83", (-10, 10), "bottom"),
+                                    (wrist, "pitch \u03b84\nroll \u03b85", (10, 8), "bottom")):
         ax.plot(*point, "o", ms=11, mfc="white", mec="black", zorder=5)
-        ax.annotate(name, point, xytext=(10, 8), textcoords="offset points", fontsize=9)
+        ax.annotate(name, point, xytext=offset, textcoords="offset points", fontsize=10,
+                    va=va, ha="right" if offset[0] < 0 else "left")
     ax.annotate("base \u03b81 (about Z)", (0, 0), xytext=(8, 8), textcoords="offset points",
-                fontsize=9)
+                fontsize=10)
     # The tool frame at the TCP: z along the approach axis, x = y x z in the plane.
     z_dir = np.array([np.cos(e), np.sin(e)])
     x_dir = np.array([z_dir[1], -z_dir[0]])
     for d, name, colour in ((z_dir, "z (approach)", "#d62728"), (x_dir, "x", "#2ca02c")):
         ax.annotate("", tcp + 60 * d, tcp, arrowprops={"arrowstyle": "-|>", "color": colour})
-        ax.annotate(name, tcp + 66 * d, fontsize=8, color=colour, ha="center", va="center")
+        ax.annotate(name, tcp + 66 * d, fontsize=10, color=colour, ha="center", va="center")
     ax.plot(*tcp, "o", ms=6, color="black")
     ax.annotate("TCP (y out of the page at roll 0)", tcp, xytext=(8, -14),
-                textcoords="offset points", fontsize=8)
+                textcoords="offset points", fontsize=10)
     ax.set_aspect("equal")
     ax.set_xlabel("radial distance from the base axis (mm)")
     ax.set_ylabel("height above the table (mm)")

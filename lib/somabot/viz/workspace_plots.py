@@ -23,7 +23,7 @@ def plot_workspace(figure_cells=None, tray_poses=None) -> Figure:
     if figure_cells is None:
         figure_cells = [(x, y, 0) for x in range(3) for y in range(3)]
     u = workspace.UNIT
-    fig = Figure(figsize=(7.5, 7.5))
+    fig = Figure(figsize=(7, 7.4))
     ax = fig.add_subplot()
     ax.add_patch(Wedge((0, 0), 400, -155, 155, width=100, color="#eef3f8", zorder=0,
                        label="reach at table height (300-400 mm)"))
@@ -56,15 +56,18 @@ def plot_workspace(figure_cells=None, tray_poses=None) -> Figure:
     ax.text(sx, sy + 55, "assembly site", ha="center", fontsize=10)
     ax.text(ped.center[0], ped.center[1] + 60, "interim place", ha="center", fontsize=10)
     ax.text(*np.array(workspace.polar(-75, 450)), "parts tray", ha="center", fontsize=10)
-    ax.annotate("", xy=(470, 0), xytext=(0, 0), arrowprops={"arrowstyle": "->"})
-    ax.text(475, 5, "X", fontsize=11)
-    ax.annotate("", xy=(0, 470), xytext=(0, 0), arrowprops={"arrowstyle": "->"})
-    ax.text(5, 475, "Y", fontsize=11)
+    # Short axes from the base's rim: through neither its name nor the places.
+    ax.annotate("", xy=(200, 0), xytext=(62, 0), arrowprops={"arrowstyle": "->"})
+    ax.text(206, 0, "X", fontsize=11, va="center")
+    ax.annotate("", xy=(0, 200), xytext=(0, 62), arrowprops={"arrowstyle": "->"})
+    ax.text(0, 206, "Y", fontsize=11, ha="center", va="bottom")
     ax.set_xlim(-420, 500)
     ax.set_ylim(-480, 500)
     ax.set_aspect("equal")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
-    ax.legend(loc="lower left", fontsize=8)
+    # Below the plot, over none of the tray's labels.
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), fontsize=10, ncol=2,
+              frameon=False)
     ax.set_title("Workspace seen from above")
     return fig
