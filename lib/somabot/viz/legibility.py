@@ -149,8 +149,8 @@ def measure(fig, dpi: float = SHOWN_DPI) -> Legibility:
         boxes.append((lg, "the legend", _shrunk(lg.get_window_extent(renderer))))
 
     overlaps: list[str] = []
-    for i, (a, name_a, box_a) in enumerate(boxes):
-        for b, name_b, box_b in boxes[i + 1:]:
+    for i, (_, name_a, box_a) in enumerate(boxes):
+        for _, name_b, box_b in boxes[i + 1:]:
             if box_a.overlaps(box_b):
                 overlaps.append(f"{name_a} overlaps {name_b}")
     for ax in fig.axes:

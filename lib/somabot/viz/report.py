@@ -18,7 +18,14 @@ from somabot.assembly.robot_plans import plan_order
 from somabot.errors import SimulationError
 from somabot.pipeline.execute import AssemblyRun
 from somabot.rotation.routes import Route
-from somabot.viz import assembly_plots, robot_plots, rotation_plots, scene3d, workspace_plots
+from somabot.viz import (
+    assembly_plots,
+    legibility,
+    robot_plots,
+    rotation_plots,
+    scene3d,
+    workspace_plots,
+)
 
 #: Marks a page as somabot's own, so a later run may replace it (see cli.common).
 GENERATOR = "somabot demo report"
@@ -30,19 +37,25 @@ _STYLE = """
 body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em;
        color: #222; }
 h1 { margin-bottom: 0.2em; } h2 { margin-top: 2em; border-bottom: 1px solid #ddd; }
-table { border-collapse: collapse; } td, th { padding: 0.25em 0.8em; border: 1px solid #ddd; }
+table { border-collapse: collapse; display: block; overflow-x: auto; max-width: 100%; }
+td, th { padding: 0.25em 0.8em; border: 1px solid #ddd; }
 .ok { color: #1a7f37; font-weight: bold; } .bad { color: #c0392b; font-weight: bold; }
-pre { background: #f6f8fa; padding: 1em; max-height: 30em; overflow: auto; font-size: 0.85em; }
-img { max-width: 100%; } .grid { display: flex; flex-wrap: wrap; gap: 1em; }
-.grid figure { margin: 0; width: 250px; } figcaption { font-size: 0.9em; text-align: center; }
+pre { background: #f6f8fa; padding: 1em; max-height: 30em; overflow: auto; font-size: 0.85em;
+      white-space: pre-wrap; overflow-wrap: anywhere; }
+.picture { overflow-x: auto; max-width: 100%; }
+.picture img { max-width: none; display: block; }
+.grid { display: flex; flex-wrap: wrap; gap: 1em; }
+.grid figure { margin: 0; max-width: 100%; } figcaption { font-size: 0.9em; text-align: center; }
+iframe { max-width: 100%; }
 """
 
 
 def _png(fig, alt: str) -> str:
     """A matplotlib figure as an ``<img>`` with an inline PNG and its ``alt`` text (what
-    the picture shows, for a reader who cannot see it)."""
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, bbox_inches="tight")
+    the picture shows, for a reader who cannot see it), in a box that scrolls sideways
+    on a narrow screen: the figure is drawn for the size it is shown at
+    (:func:`somabot.viz.legibility.png`), never shrunk below it."""
+    data = legibility.png(fig)
     fig.clear()
     try:
         import matplotlib.pyplot as plt
@@ -50,8 +63,9 @@ def _png(fig, alt: str) -> str:
         plt.close(fig)
     except Exception:  # a Figure made without pyplot
         pass
-    data = base64.b64encode(buf.getvalue()).decode()
-    return f'<img src="data:image/png;base64,{data}" alt="{html.escape(alt)}">'
+    data = base64.b64encode(data).decode()
+    return (f'<div class="picture"><img src="data:image/png;base64,{data}" '
+            f'alt="{html.escape(alt)}"></div>')
 
 
 def _summary(run: AssemblyRun) -> str:
@@ -111,7 +125,8 @@ def _assembled(run: AssemblyRun) -> str:
     data = base64.b64encode(buf.getvalue()).decode()
     alt = (f"the assembled {run.plan.figure} at the end of the run, close up, in MuJoCo, "
            "each piece in its colour")
-    return f'<img src="data:image/png;base64,{data}" alt="{html.escape(alt)}">'
+    return (f'<div class="picture"><img src="data:image/png;base64,{data}" '
+            f'alt="{html.escape(alt)}"></div>')
 
 
 def _routes(run: AssemblyRun) -> str:
@@ -173,6 +188,7 @@ def report_html(run: AssemblyRun, *, replay: bool = True) -> str:
     ]
     return (
         "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">"
+        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
         f"<meta name=\"generator\" content=\"{GENERATOR}\">"
         f"<title>somabot demo: {html.escape(run.plan.figure)}</title>"
         f"<style>{_STYLE}</style></head><body>"
