@@ -152,9 +152,13 @@ class Page:
             raise RuntimeError(f"{expression!r} threw {result['exceptionDetails']}")
         return result["result"].get("value")
 
-    def set_viewport(self, width: int, height: int) -> None:
+    def set_viewport(self, width: int, height: int, mobile: bool = False) -> None:
+        """The window's size in CSS px; ``mobile`` emulates a phone (a page without a
+        ``<meta name="viewport">`` is then laid out 980 px wide and zoomed out, as
+        phone browsers do)."""
         self.send("Emulation.setDeviceMetricsOverride", width=width, height=height,
-                  deviceScaleFactor=1, mobile=False)
+                  deviceScaleFactor=1, mobile=mobile)
+        self.send("Emulation.setTouchEmulationEnabled", enabled=mobile)
 
     def screenshot(self, clip: dict | None = None) -> bytes:
         params = {"format": "png"}

@@ -111,13 +111,15 @@ def plot_orientations() -> Figure:
     world axes they are seen along (top right).
 
     The view is from +X/-Y, above: X points to the lower right, Y to the back, Z up."""
-    fig = Figure(figsize=(12, 9.2))
+    # For a 730 px column at 100 dpi: six cubes of 1.2 in a row.
+    fig = Figure(figsize=(7.2, 5.9))
     for n in range(1, 25):
         ax = fig.add_subplot(4, 6, n, projection="3d")
         draw_cube(ax, n)
-    fig.suptitle("The 24 orientations of the arrow-marked cube (paper numbering)")
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.88, wspace=0, hspace=0.05)
-    draw_triad(fig.add_axes((0.9, 0.9, 0.09, 0.1), projection="3d"))
+    fig.suptitle("The 24 orientations of the arrow-marked cube (paper numbering)",
+                 fontsize=11, x=0.02, ha="left")
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.9, wspace=0, hspace=0.12)
+    draw_triad(fig.add_axes((0.88, 0.89, 0.11, 0.11), projection="3d"))
     return fig
 
 
@@ -129,14 +131,16 @@ def plot_table1(mark_printed_differences: bool = True) -> Figure:
     grid = np.array([[families.index(table1.family(c)) for c in row] for row in rows])
     from matplotlib.colors import ListedColormap
 
-    fig = Figure(figsize=(11, 10))
+    # Drawn for a 730 px text column at 100 dpi: 24 cells of 0.26 in, codes at 7.5 pt
+    # (10.4 px); the key goes below the grid, not beside it.
+    fig = Figure(figsize=(7.3, 8.0), layout="constrained")
     ax = fig.add_subplot()
     ax.imshow(grid, cmap=ListedColormap(list(FAMILY_COLOURS.values())), vmin=0,
               vmax=len(families) - 1)
     for i, j in itertools.product(range(24), range(24)):
         c = rows[i][j]
         if c != "0":
-            ax.text(j, i, c, ha="center", va="center", fontsize=6.5,
+            ax.text(j, i, c, ha="center", va="center", fontsize=7.5,
                     color="white" if c == "I" else "black")
     if mark_printed_differences:
         from matplotlib.patches import Rectangle
@@ -145,19 +149,20 @@ def plot_table1(mark_printed_differences: bool = True) -> Figure:
             ax.add_patch(Rectangle((d.final - 1.5, d.initial - 1.5), 1, 1, fill=False,
                                    edgecolor="black", linewidth=1.6))
     ticks = range(24)
-    ax.set_xticks(ticks, [str(t + 1) for t in ticks], fontsize=8)
-    ax.set_yticks(ticks, [str(t + 1) for t in ticks], fontsize=8)
-    ax.set_xlabel("final orientation")
-    ax.set_ylabel("initial orientation")
+    ax.set_xticks(ticks, [str(t + 1) for t in ticks], fontsize=7.5)
+    ax.set_yticks(ticks, [str(t + 1) for t in ticks], fontsize=7.5)
+    ax.tick_params(length=0, pad=2)
+    ax.set_xlabel("final orientation", fontsize=10)
+    ax.set_ylabel("initial orientation", fontsize=10)
     ax.xaxis.set_label_position("top")
     ax.xaxis.tick_top()
     handles = [Patch(facecolor=col, edgecolor="#999", label=fam)
                for fam, col in FAMILY_COLOURS.items()]
     if mark_printed_differences:
         handles.append(Patch(facecolor="none", edgecolor="black", label="printed differs"))
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8)
-    ax.set_title("Table 1 from the gripper model", pad=28)
-    fig.tight_layout()
+    fig.legend(handles=handles, loc="outside lower center", fontsize=10, ncol=4,
+               frameon=False, columnspacing=1.2)
+    ax.set_title("Table 1 from the gripper model", fontsize=11)
     return fig
 
 
@@ -169,16 +174,18 @@ def plot_route(route: Route | tuple[int, int]) -> Figure:
     if not isinstance(route, Route):
         route = routes(*route).best_route
     n = len(route.via)
-    fig = Figure(figsize=(3.2 * n, 3.4))
+    # At most 7.2 in (720 px at 100 dpi) however many poses: the text column's width.
+    per = min(2.4, 7.2 / n)
+    fig = Figure(figsize=(per * n, per + 0.9))
     for k, number in enumerate(route.via):
         ax = fig.add_subplot(1, n, k + 1, projection="3d")
         draw_cube(ax, number, label=False)
         title = f"orientation {number}"
         if k:
             title = f"{route.codes[k - 1]} \u2192 " + title
-        ax.set_title(title, fontsize=11)
+        ax.set_title(title, fontsize=10)
     path = " \u2192 ".join(map(str, route.via))
-    fig.suptitle(f"Route {path}  (cost {route.cost:g})")
+    fig.suptitle(f"Route {path}  (cost {route.cost:g})", fontsize=11)
     return fig
 
 
@@ -198,29 +205,43 @@ def plot_conventions() -> Figure:
     fig = Figure(figsize=(7.5, 7))
     ax = fig.add_axes((-0.08, 0.16, 1.16, 0.8), projection="3d")
     draw_cube(ax, 1, label=False)
-    for v, name, col in (((1, 0, 0), "+X", "#d62728"), ((0, 1, 0), "+Y", "#2ca02c"),
-                         ((0, 0, 1), "+Z", "#1f77b4")):
+    for v, name, col, where in (((1, 0, 0), "+X", "#d62728", (2.15, 0, 0)),
+                                ((0, 1, 0), "+Y", "#2ca02c", (0, 2.15, 0)),
+                                ((0, 0, 1), "+Z", "#1f77b4", (-0.3, 0, 1.85))):
         ax.quiver(0, 0, 0, *(2.0 * np.array(v)), color=col, arrow_length_ratio=0.08)
-        ax.text(*(2.15 * np.array(v)), name, color=col, fontsize=11, fontweight="bold")
-    # Vertical gripper above, pointing down; horizontal gripper behind (toward the base).
-    ax.quiver(0, 0, 3.0, 0, 0, -1.6, color="black", linewidth=2, arrow_length_ratio=0.2)
-    ax.text(0.25, 0, 3.15, "vertical gripper", fontsize=9)
+        # +Z is written beside its axis: the vertical gripper comes down along it.
+        ax.text(*where, name, color=col, fontsize=11, fontweight="bold",
+                ha="right" if name == "+Z" else "left")
+    # Vertical gripper above, pointing down (its tip above the +Z arrow's); horizontal
+    # gripper behind (toward the base).
+    ax.quiver(0, 0, 3.4, 0, 0, -1.1, color="black", linewidth=2, arrow_length_ratio=0.25)
+    ax.text(0.25, 0, 3.5, "vertical gripper", fontsize=10)
     ax.quiver(-3.2, 0, 0, 1.6, 0, 0, color="black", linewidth=2, arrow_length_ratio=0.2)
-    ax.text(-3.4, 0, -1.0, "horizontal gripper", fontsize=9)
+    ax.text(-3.4, 0, -1.0, "horizontal gripper", fontsize=10)
+    # The sense of a positive roll: an arc with an arrowhead at its end.
     t = np.linspace(0, 1.5 * np.pi, 40)
-    ax.plot(0.6 * np.cos(t), 0.6 * np.sin(t), np.full_like(t, 2.4), color="#555")
-    ax.text(0.55, 0.55, 2.55, "M=1", fontsize=9, color="#333")
-    ax.plot(np.full_like(t, -2.4), 0.6 * np.cos(t), -0.6 * np.sin(t), color="#555")
-    ax.text(-2.4, 0.75, 0.65, "M=1", fontsize=9, color="#333")
+    arcs = (
+        (np.stack([0.6 * np.cos(t), 0.6 * np.sin(t), np.full_like(t, 2.85)], axis=1),
+         (0.55, 0.55, 3.0)),
+        (np.stack([np.full_like(t, -2.4), 0.6 * np.cos(t), -0.6 * np.sin(t)], axis=1),
+         (-2.4, 0.75, 0.65)),
+    )
+    for arc, label_at in arcs:
+        ax.plot(*arc.T, color="#555", linewidth=1.4)
+        tangent = arc[-1] - arc[-4]
+        tangent = 0.35 * tangent / np.linalg.norm(tangent)
+        ax.quiver(*(arc[-1] - tangent), *tangent, color="#555", linewidth=1.4,
+                  arrow_length_ratio=0.9)
+        ax.text(*label_at, "M=1", fontsize=10, color="#333")
     ax.set_xlim(-3.5, 2.3)
     ax.set_ylim(-1.6, 1.6)
-    ax.set_zlim(-1.3, 3.3)
+    ax.set_zlim(-1.3, 3.6)
     # zoomed so that the cube and the grippers fill the picture, not its middle third
     ax.set_box_aspect((5.8, 3.2, 4.6), zoom=1.45)
     ax.view_init(elev=18, azim=-60)
     fig.suptitle("Code conventions: orientation 1 (Fig. 2) at the interim place", y=0.97)
     for k, note in enumerate(CONVENTION_NOTES):
-        fig.text(0.05, 0.13 - 0.045 * k, note, fontsize=9.5, ha="left")
+        fig.text(0.03, 0.13 - 0.045 * k, note, fontsize=10, ha="left")
     return fig
 
 
