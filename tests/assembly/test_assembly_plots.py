@@ -41,18 +41,19 @@ def test_order_graph_acyclic_and_cyclic(tmp_path, plans_dir):
     g = on_top_of_graph(plan)
     fig = plot_order_graph(g, assembly_order(plan))
     ax = fig.axes[0]
-    assert "4 2 3 1" in ax.get_title()
-    assert sorted(t.get_text() for t in ax.texts if t.get_text().startswith("#")) == [
-        "#1", "#2", "#3", "#4"]
-    # The sequence numbers stand clear of their node (radius about 13 pt at size 650).
-    import math
-    for t in ax.texts:
-        if t.get_text().startswith("#"):
-            assert math.hypot(*t.xyann) >= 22, t.xyann
+    assert "4 2 3 1" in fig.get_suptitle()
+    # The sequence numbers stand inside their vertex, under its name (no edge reaches
+    # into a vertex, so none runs over them).
+    numbers = {t.get_text(): t.get_position() for t in ax.texts if t.get_text().startswith("#")}
+    assert sorted(numbers) == ["#1", "#2", "#3", "#4"]
+    names = {t.get_text(): t.get_position() for t in ax.texts if not t.get_text().startswith("#")}
+    for k, v in enumerate(assembly_order(plan).sequence, start=1):
+        (x, y), (nx_, ny) = numbers[f"#{k}"], names[str(v)]
+        assert x == nx_ and ny - 0.25 < y < ny
     fig.savefig(tmp_path / "order.png")
     cyc = load_plan(plans_dir / "fig6b_interlocked.txt")
     fig = plot_order_graph(on_top_of_graph(cyc))
-    assert "cyclic" in fig.axes[0].get_title() and "1 -> 2 -> 1" in fig.axes[0].get_title()
+    assert "cyclic" in fig.get_suptitle() and "1 \u2192 2 \u2192 1" in fig.get_suptitle()
     fig.savefig(tmp_path / "cycle.png")
 
 
@@ -67,11 +68,11 @@ def test_grasp_matrix_marks_the_chosen_run(tmp_path):
     outlines = [p for p in ax.patches if isinstance(p, Rectangle) and not p.get_fill()]
     assert len(outlines) == 1 and outlines[0].get_linewidth() == 3
     assert sum(isinstance(p, FancyArrowPatch) for p in ax.patches) == 2  # two fingers
-    assert "y run" in ax.get_title()
+    assert "y run" in fig.get_suptitle()
     fig.savefig(tmp_path / "grasp.png")
     # The labels 0 / 1 / 2 are explained in a legend.
     legend = " ".join(t.get_text() for lg in fig.legends for t in lg.get_texts())
     assert "1 this part's top layer" in legend and "2 placed parts" in legend
     assert "0 empty" in legend
     none = plot_grasp_scan(scan_grasp({(1, 1, 0)}, {(0, 1, 0), (2, 1, 0), (1, 0, 0), (1, 2, 0)}))
-    assert "no grasp" in none.axes[0].get_title()
+    assert "no grasp" in none.get_suptitle()
