@@ -27,6 +27,17 @@ def test_plots(run_result):
     assert joint_plot(run_result) is not None and gripper_plot(run_result) is not None
 
 
+def test_run_plots_read_at_their_size(run_result):
+    """Legends beside the plots (over no curve), text of 10 px or more at 100 dpi."""
+    from somabot.viz import legibility
+    from somabot.viz.robot_plots import gripper_plot, joint_plot, run_figure
+
+    for fig in (run_figure(run_result), joint_plot(run_result).figure,
+                gripper_plot(run_result).figure):
+        seen = legibility.measure(fig)
+        assert seen.ok, seen
+
+
 def test_meshcat_static_html(run_result):
     from somabot.viz.scene3d import static_html
 

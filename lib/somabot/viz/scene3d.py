@@ -82,9 +82,55 @@ def build(vis, m: mujoco.MjModel) -> None:
         node.set_transform(_transform(m.geom_pos[g], m.geom_quat[g]) @ fix)
 
 
+#: How far (m) and how much (rad) a replayed body may stray from its recorded pose
+#: between two keyframes: a body gets a keyframe only where straight interpolation
+#: from its last one would miss the record by more, so a replay grows with the motion
+#: it shows, not with the simulated time (a part lying still for minutes costs two).
+TOLERANCE_M = 0.0005
+TOLERANCE_RAD = 0.005
+
+
+def _fits(times, positions, quaternions, a: int, c: int) -> bool:
+    """Whether interpolating rows a..c (positions linearly, rotations normalised)
+    reproduces every row between them within the tolerances."""
+    if c - a < 2:
+        return True
+    span = times[c] - times[a]
+    t = ((times[a + 1:c] - times[a]) / span if span > 0 else np.zeros(c - a - 1))[:, None]
+    p = positions[a] + t * (positions[c] - positions[a])
+    if np.max(np.linalg.norm(positions[a + 1:c] - p, axis=1)) > TOLERANCE_M:
+        return False
+    qa, qc = quaternions[a], quaternions[c]
+    qc = qc if np.dot(qa, qc) >= 0 else -qc
+    q = qa + t * (qc - qa)
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    dots = np.clip(np.abs(np.sum(q * quaternions[a + 1:c], axis=1)), 0.0, 1.0)
+    return float(np.max(2 * np.arccos(dots))) <= TOLERANCE_RAD
+
+
+def keyframes(times: np.ndarray, positions_m: np.ndarray, quaternions: np.ndarray,
+              samples) -> list[int]:
+    """The rows of one body's track that a replay needs, out of ``samples`` (ascending
+    row indices): the first, the last, and in between each row where interpolating
+    from the last kept row onwards would stray from the record by more than
+    :data:`TOLERANCE_M` or :data:`TOLERANCE_RAD` (greedy: each kept row is the farthest
+    one that still fits)."""
+    samples = np.asarray(list(samples))
+    t, p, q = times[samples], positions_m[samples], quaternions[samples]
+    keep, anchor = [0], 0
+    for c in range(2, len(samples)):
+        if not _fits(t, p, q, anchor, c):
+            anchor = c - 1
+            keep.append(anchor)
+    if keep[-1] != len(samples) - 1:
+        keep.append(len(samples) - 1)
+    return [int(samples[k]) for k in keep]
+
+
 def animate(vis, result, *, fps: int = 25, speed: float = 1.0) -> None:
-    """Set the viewer's animation from the run's pose log (one keyframe per log sample
-    or per frame), played back ``speed`` times as fast as the robot moved."""
+    """Set the viewer's animation from the run's pose log, played back ``speed`` times
+    as fast as the robot moved: at most ``fps`` keyframes a second of playback, and for
+    each body only those its motion needs (:func:`keyframes`)."""
     from meshcat.animation import Animation
 
     log = result.log
@@ -93,13 +139,15 @@ def animate(vis, result, *, fps: int = 25, speed: float = 1.0) -> None:
     anim = Animation(default_framerate=fps)
     t0 = float(log.times[0])
     step = max(1, int(round(speed / fps / max(np.diff(log.times).mean(), 1e-9))))
-    for k in range(0, len(log.times), step):
-        frame = int(round((float(log.times[k]) - t0) * fps / speed))
-        with anim.at_frame(vis, frame) as f:
-            for b, name in enumerate(log.bodies):
-                f[ROOT][name].set_transform(
-                    _transform(log.positions[k, b] / 1000, log.quaternions[k, b])
-                )
+    samples = list(range(0, len(log.times), step))
+    if samples[-1] != len(log.times) - 1:
+        samples.append(len(log.times) - 1)
+    for b, name in enumerate(log.bodies):
+        positions = log.positions[:, b] / 1000
+        for k in keyframes(log.times, positions, log.quaternions[:, b], samples):
+            frame = int(round((float(log.times[k]) - t0) * fps / speed))
+            with anim.at_frame(vis, frame) as f:
+                f[ROOT][name].set_transform(_transform(positions[k], log.quaternions[k, b]))
     vis.set_animation(anim, play=True, repetitions=1)
 
 
