@@ -92,6 +92,10 @@ def look(browser, url: str, window: str, shots: Path, server=None, html_dir=None
         problems.append(f"the page is {lay['scroll']} px wide in a {lay['layout']} px "
                         f"window: {lay['wide']}")
     name = re.sub(r"[^\w.-]+", "_", urlsplit(url).path.strip("/")) or "index"
+    # The 3D scenes stop being painted (their place on the page stays): a screenshot
+    # then waits for no WebGL frame.
+    browser.evaluate("document.querySelectorAll('iframe').forEach("
+                     "f => f.style.visibility = 'hidden')")
     for im in browser.evaluate(_IMAGES_JS):
         png = png_of(im["src"], server, html_dir)
         if png is None or not is_matplotlib(png):

@@ -114,16 +114,26 @@ def keyframes(times: np.ndarray, positions_m: np.ndarray, quaternions: np.ndarra
     row indices): the first, the last, and in between each row where interpolating
     from the last kept row onwards would stray from the record by more than
     :data:`TOLERANCE_M` or :data:`TOLERANCE_RAD` (greedy: each kept row is the farthest
-    one that still fits)."""
+    one from the last that still fits)."""
     samples = np.asarray(list(samples))
     t, p, q = times[samples], positions_m[samples], quaternions[samples]
+    last = len(samples) - 1
     keep, anchor = [0], 0
-    for c in range(2, len(samples)):
-        if not _fits(t, p, q, anchor, c):
-            anchor = c - 1
-            keep.append(anchor)
-    if keep[-1] != len(samples) - 1:
-        keep.append(len(samples) - 1)
+    while anchor < last:
+        # The farthest row that still fits, found by doubling the span and then halving
+        # the gap (a body still for minutes costs a few dozen tests, not millions).
+        good, span = anchor + 1, 2
+        while anchor + span <= last and _fits(t, p, q, anchor, anchor + span):
+            good, span = anchor + span, span * 2
+        bad = min(anchor + span, last + 1)
+        while bad - good > 1:
+            mid = (good + bad) // 2
+            if _fits(t, p, q, anchor, mid):
+                good = mid
+            else:
+                bad = mid
+        keep.append(good)
+        anchor = good
     return [int(samples[k]) for k in keep]
 
 
