@@ -131,3 +131,45 @@ def test_wide_text_outputs_scroll_instead_of_being_cut(browser, server, name):
         .map(p => getComputedStyle(p).overflowX)""")
     assert wide, "expected Table 1 to be wider than the page at 1000 px"
     assert all(o in ("auto", "scroll") for o in wide), wide
+
+
+def test_replay_has_visible_controls(browser, server):
+    """The robot's replay on the assembly page shows play/pause, a time slider and a
+    speed menu on the page (not only inside meshcat's folded "Open Controls"), and
+    they work: pause stops the clock, the slider moves the replay, the menu sets the
+    playback rate."""
+    browser.navigate(f"{server}/assembly-robot.html", settle=0.5)
+    browser.evaluate("document.querySelector('.somabot-scene').scrollIntoView()")
+    ready = browser.evaluate("""new Promise(resolve => {
+        const frame = document.querySelector('.somabot-scene iframe'), t0 = performance.now();
+        (function poll() {
+          const w = frame.contentWindow;
+          if (w.viewer && w.viewer.animator && w.viewer.animator.duration > 0)
+            return resolve(true);
+          if (performance.now() - t0 > 30000) return resolve(false);
+          setTimeout(poll, 100);
+        })(); })""")
+    assert ready, "the replay's animation did not load"
+    doc = "document.querySelector('.somabot-scene iframe').contentDocument"
+    win = "document.querySelector('.somabot-scene iframe').contentWindow"
+    shown = browser.evaluate(f"""(() => {{
+        const d = {doc}, W = d.documentElement.clientWidth, H = d.documentElement.clientHeight;
+        return ['somabot-play', 'somabot-time', 'somabot-speed', 'somabot-clock'].map(id => {{
+            const r = d.getElementById(id).getBoundingClientRect();
+            return r.width > 0 && r.left >= 0 && r.right <= W && r.bottom <= H; }}); }})()""")
+    assert shown == [True, True, True, True], shown
+    browser.evaluate(f"{win}.viewer.animator.reset(); {win}.viewer.animator.play()")
+    browser.pump(1.0)
+    browser.evaluate(f"{doc}.getElementById('somabot-play').click()")  # pause
+    t1 = browser.evaluate(f"{win}.viewer.animator.time")
+    browser.pump(1.0)
+    assert browser.evaluate(f"{win}.viewer.animator.time") == t1, "pause did not stop it"
+    assert browser.evaluate(f"{doc}.getElementById('somabot-play').textContent") == "play"
+    browser.evaluate(f"""(() => {{ const s = {doc}.getElementById('somabot-time');
+        s.value = 500; s.dispatchEvent(new Event('input')); s.dispatchEvent(new Event('change'));
+        }})()""")
+    half = browser.evaluate(f"{win}.viewer.animator.time / {win}.viewer.animator.duration")
+    assert abs(half - 0.5) < 0.01, half
+    browser.evaluate(f"""(() => {{ const m = {doc}.getElementById('somabot-speed');
+        m.value = '2'; m.dispatchEvent(new Event('change')); }})()""")
+    assert browser.evaluate(f"{win}.viewer.animator.mixer.timeScale") == 2

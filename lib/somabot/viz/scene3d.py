@@ -86,8 +86,8 @@ def build(vis, m: mujoco.MjModel) -> None:
 #: between two keyframes: a body gets a keyframe only where straight interpolation
 #: from its last one would miss the record by more, so a replay grows with the motion
 #: it shows, not with the simulated time (a part lying still for minutes costs two).
-TOLERANCE_M = 0.0005
-TOLERANCE_RAD = 0.005
+TOLERANCE_M = 0.001
+TOLERANCE_RAD = 0.01
 
 
 def _fits(times, positions, quaternions, a: int, c: int) -> bool:
@@ -273,21 +273,58 @@ def _marked(page: str) -> str:
     return f"{REPLAY_MARKER}\n{page}"
 
 
-#: The robot time shown over a replay: meshcat's animator counts playback seconds
-#: (``viewer.animator.time``); times the speed, that is the robot's time.
+#: The replay's own controls, always in view at the bottom (meshcat has its play, pause
+#: and scrubber only inside its "Open Controls" panel): play/pause, a time slider,
+#: a playback speed and the robot time. meshcat's animator counts playback seconds
+#: (``viewer.animator.time``); times the speed the replay was made at, that is the
+#: robot's time. The speed menu scales meshcat's mixer on top of that.
 _CLOCK = """
-<div id="somabot-clock" style="position:fixed;left:8px;bottom:8px;z-index:10;
- font:14px sans-serif;background:rgba(255,255,255,.85);padding:2px 6px;
- border-radius:3px"></div>
+<div id="somabot-controls" style="position:fixed;left:8px;right:8px;bottom:8px;z-index:10;
+ display:flex;flex-wrap:wrap;gap:6px 10px;align-items:center;font:14px sans-serif;
+ background:rgba(255,255,255,.88);padding:4px 8px;border-radius:4px">
+ <button id="somabot-play" type="button" style="font:inherit;min-width:4.5em">pause</button>
+ <input id="somabot-time" type="range" min="0" max="1000" value="0" step="1"
+  aria-label="replay time" style="flex:1 1 120px;min-width:80px">
+ <label>speed <select id="somabot-speed" style="font:inherit">
+  <option value="0.25">0.25\u00d7</option><option value="0.5">0.5\u00d7</option>
+  <option value="1" selected>1\u00d7</option><option value="2">2\u00d7</option>
+  <option value="4">4\u00d7</option></select></label>
+ <span id="somabot-clock"></span>
+</div>
 <script>
 (function () {
   var speed = %(speed)r, total = %(total)r;
   var clock = document.getElementById("somabot-clock");
+  var button = document.getElementById("somabot-play");
+  var slider = document.getElementById("somabot-time");
+  var menu = document.getElementById("somabot-speed");
+  var dragging = false;
+  function animator() { return (window.viewer && viewer.animator) || null; }
   function tick() {
-    var t = (window.viewer && viewer.animator) ? viewer.animator.time * speed : 0;
-    clock.textContent = "robot time " + Math.min(t, total).toFixed(1) + " s of " +
-      total.toFixed(1) + " s" + (speed > 1 ? "  (played " + speed + "\u00d7 as fast)" : "");
+    var a = animator(), t = a ? a.time : 0, d = a ? a.duration : 0;
+    if (!dragging && d > 0) slider.value = Math.round(1000 * Math.min(t / d, 1));
+    button.textContent = a && a.playing && t < d ? "pause" : "play";
+    var rate = speed * parseFloat(menu.value);
+    clock.textContent = "robot time " + Math.min(t * speed, total).toFixed(1) + " s of " +
+      total.toFixed(1) + " s" + (rate !== 1 ? "  (played " + rate + "\u00d7 as fast)" : "");
   }
+  button.addEventListener("click", function () {
+    var a = animator(); if (!a) return;
+    if (a.playing && a.time < a.duration) { a.pause(); }
+    else { if (a.time >= a.duration) a.reset(); a.play(); }
+    tick();
+  });
+  slider.addEventListener("input", function () {
+    var a = animator(); if (!a) return;
+    dragging = true;
+    var t = slider.value / 1000 * a.duration;
+    a.seek(t); a.display_progress(t);
+  });
+  slider.addEventListener("change", function () { dragging = false; });
+  menu.addEventListener("change", function () {
+    var a = animator(); if (a) a.mixer.timeScale = parseFloat(menu.value);
+    tick();
+  });
   setInterval(tick, 100);
   tick();
 })();
@@ -298,7 +335,8 @@ _CLOCK = """
 def static_html(result, *, fps: int = 25, target=None, offset=None, speed: float = 1.0,
                 marks: dict | None = None) -> str:
     """A self-contained HTML page replaying the run (starts and stops a meshcat server),
-    with the robot's time shown in a corner.
+    with play/pause, a time slider, a speed menu and the robot's time along its
+    bottom edge.
 
     The server lives only while the page is made, so the URL meshcat announces is dead
     once this returns: it is kept out of stdout and stderr alike."""
