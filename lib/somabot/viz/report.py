@@ -30,8 +30,10 @@ from somabot.viz import (
 #: Marks a page as somabot's own, so a later run may replace it (see cli.common).
 GENERATOR = "somabot demo report"
 
-#: Playback frames per second of the 3D replay (a long run at a low rate stays small).
-REPLAY_FPS = 8
+#: Playback frames per second of the 3D replay. Its size follows the motion, not the
+#: rate (scene3d keeps only the keyframes each body needs): the cube's whole run is
+#: 2.5 MB at 25 fps, 2.7 MB at 8 (measured; 21.7 and 7.9 MB before).
+REPLAY_FPS = 25
 
 _STYLE = """
 body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em;
