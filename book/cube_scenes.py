@@ -28,6 +28,7 @@ import meshcat
 import meshcat.geometry as g
 import meshcat.transformations as tf
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from somabot.rotation import table1
@@ -101,14 +102,27 @@ def _arrow_prism() -> g.TriangularMeshGeometry:
     return g.TriangularMeshGeometry(np.array(vertices), np.array(faces))
 
 
-def _label_texture(text: str, width: int = 512, height: int = 192) -> g.ImageTexture:
-    fig = Figure(figsize=(width / 64, height / 64), dpi=64)
+#: Height of a label plate (scene units) and of its texture (px); the width follows
+#: the text, so a long label is wider instead of cut at both ends.
+LABEL_HEIGHT = 1.2
+_LABEL_PX = 192
+
+
+def _label_texture(text: str) -> tuple[g.ImageTexture, float]:
+    """A white plate with ``text`` drawn at one size, as wide as the text needs (at
+    least the old 8:3 plate); returns the texture and its width over its height."""
+    size = 84
+    probe = Figure(dpi=64)
+    renderer = FigureCanvasAgg(probe).get_renderer()
+    text_px = probe.text(0, 0, text, fontsize=size, family="DejaVu Sans"
+                         ).get_window_extent(renderer).width
+    width = max(512, int(text_px * 1.12) + 32)
+    fig = Figure(figsize=(width / 64, _LABEL_PX / 64), dpi=64)
     fig.patch.set_facecolor("white")
-    size = 84 if len(text) < 14 else 52
     fig.text(0.5, 0.5, text, ha="center", va="center", fontsize=size, family="DejaVu Sans")
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=64, facecolor="white")
-    return g.ImageTexture(image=g.PngImage(buf.getvalue()))
+    return g.ImageTexture(image=g.PngImage(buf.getvalue())), width / _LABEL_PX
 
 
 class CubeScene:
@@ -152,8 +166,9 @@ class CubeScene:
     def add_label(self, name: str, text: str, centre: Sequence[float]) -> None:
         """A text plate standing in front of (at -Y of) a cube, tilted back a little."""
         plate = self.vis[name]["label"]
-        plate.set_object(g.Box([3.2, 1.2, 0.02]),
-                         g.MeshBasicMaterial(map=_label_texture(text)))
+        texture, aspect = _label_texture(text)
+        plate.set_object(g.Box([LABEL_HEIGHT * aspect, LABEL_HEIGHT, 0.02]),
+                         g.MeshBasicMaterial(map=texture))
         at = (centre[0], centre[1] - 2.6, 0.7)
         plate.set_transform(tf.translation_matrix(at) @ tf.rotation_matrix(np.pi / 3, (1, 0, 0)))
 
