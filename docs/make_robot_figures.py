@@ -9,6 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from somabot.sim.render import frames  # noqa: E402
 from somabot.sim.rotate import perform  # noqa: E402
+from somabot.viz import legibility  # noqa: E402
 from somabot.viz.robot_plots import run_figure  # noqa: E402
 
 OUT = Path(__file__).resolve().parent / "images"
@@ -28,7 +29,7 @@ def main() -> None:
     fig.savefig(OUT / "robot_yx1.png", dpi=80)
     overview = frames(run, camera="overview", fps=1, width=640, height=480)[4]
     plt.imsave(OUT / "robot_overview.png", overview)
-    run_figure(run).savefig(OUT / "robot_trajectories.png", dpi=70)
+    (OUT / "robot_trajectories.png").write_bytes(legibility.png(run_figure(run)))
 
 
 if __name__ == "__main__":
