@@ -82,9 +82,65 @@ def build(vis, m: mujoco.MjModel) -> None:
         node.set_transform(_transform(m.geom_pos[g], m.geom_quat[g]) @ fix)
 
 
+#: How far (m) and how much (rad) a replayed body may stray from its recorded pose
+#: between two keyframes: a body gets a keyframe only where straight interpolation
+#: from its last one would miss the record by more, so a replay grows with the motion
+#: it shows, not with the simulated time (a part lying still for minutes costs two).
+TOLERANCE_M = 0.001
+TOLERANCE_RAD = 0.01
+
+
+def _fits(times, positions, quaternions, a: int, c: int) -> bool:
+    """Whether interpolating rows a..c (positions linearly, rotations normalised)
+    reproduces every row between them within the tolerances."""
+    if c - a < 2:
+        return True
+    span = times[c] - times[a]
+    t = ((times[a + 1:c] - times[a]) / span if span > 0 else np.zeros(c - a - 1))[:, None]
+    p = positions[a] + t * (positions[c] - positions[a])
+    if np.max(np.linalg.norm(positions[a + 1:c] - p, axis=1)) > TOLERANCE_M:
+        return False
+    qa, qc = quaternions[a], quaternions[c]
+    qc = qc if np.dot(qa, qc) >= 0 else -qc
+    q = qa + t * (qc - qa)
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    dots = np.clip(np.abs(np.sum(q * quaternions[a + 1:c], axis=1)), 0.0, 1.0)
+    return float(np.max(2 * np.arccos(dots))) <= TOLERANCE_RAD
+
+
+def keyframes(times: np.ndarray, positions_m: np.ndarray, quaternions: np.ndarray,
+              samples) -> list[int]:
+    """The rows of one body's track that a replay needs, out of ``samples`` (ascending
+    row indices): the first, the last, and in between each row where interpolating
+    from the last kept row onwards would stray from the record by more than
+    :data:`TOLERANCE_M` or :data:`TOLERANCE_RAD` (greedy: each kept row is the farthest
+    one from the last that still fits)."""
+    samples = np.asarray(list(samples))
+    t, p, q = times[samples], positions_m[samples], quaternions[samples]
+    last = len(samples) - 1
+    keep, anchor = [0], 0
+    while anchor < last:
+        # The farthest row that still fits, found by doubling the span and then halving
+        # the gap (a body still for minutes costs a few dozen tests, not millions).
+        good, span = anchor + 1, 2
+        while anchor + span <= last and _fits(t, p, q, anchor, anchor + span):
+            good, span = anchor + span, span * 2
+        bad = min(anchor + span, last + 1)
+        while bad - good > 1:
+            mid = (good + bad) // 2
+            if _fits(t, p, q, anchor, mid):
+                good = mid
+            else:
+                bad = mid
+        keep.append(good)
+        anchor = good
+    return [int(samples[k]) for k in keep]
+
+
 def animate(vis, result, *, fps: int = 25, speed: float = 1.0) -> None:
-    """Set the viewer's animation from the run's pose log (one keyframe per log sample
-    or per frame), played back ``speed`` times as fast as the robot moved."""
+    """Set the viewer's animation from the run's pose log, played back ``speed`` times
+    as fast as the robot moved: at most ``fps`` keyframes a second of playback, and for
+    each body only those its motion needs (:func:`keyframes`)."""
     from meshcat.animation import Animation
 
     log = result.log
@@ -93,13 +149,15 @@ def animate(vis, result, *, fps: int = 25, speed: float = 1.0) -> None:
     anim = Animation(default_framerate=fps)
     t0 = float(log.times[0])
     step = max(1, int(round(speed / fps / max(np.diff(log.times).mean(), 1e-9))))
-    for k in range(0, len(log.times), step):
-        frame = int(round((float(log.times[k]) - t0) * fps / speed))
-        with anim.at_frame(vis, frame) as f:
-            for b, name in enumerate(log.bodies):
-                f[ROOT][name].set_transform(
-                    _transform(log.positions[k, b] / 1000, log.quaternions[k, b])
-                )
+    samples = list(range(0, len(log.times), step))
+    if samples[-1] != len(log.times) - 1:
+        samples.append(len(log.times) - 1)
+    for b, name in enumerate(log.bodies):
+        positions = log.positions[:, b] / 1000
+        for k in keyframes(log.times, positions, log.quaternions[:, b], samples):
+            frame = int(round((float(log.times[k]) - t0) * fps / speed))
+            with anim.at_frame(vis, frame) as f:
+                f[ROOT][name].set_transform(_transform(positions[k], log.quaternions[k, b]))
     vis.set_animation(anim, play=True, repetitions=1)
 
 
@@ -215,21 +273,58 @@ def _marked(page: str) -> str:
     return f"{REPLAY_MARKER}\n{page}"
 
 
-#: The robot time shown over a replay: meshcat's animator counts playback seconds
-#: (``viewer.animator.time``); times the speed, that is the robot's time.
+#: The replay's own controls, always in view at the bottom (meshcat has its play, pause
+#: and scrubber only inside its "Open Controls" panel): play/pause, a time slider,
+#: a playback speed and the robot time. meshcat's animator counts playback seconds
+#: (``viewer.animator.time``); times the speed the replay was made at, that is the
+#: robot's time. The speed menu scales meshcat's mixer on top of that.
 _CLOCK = """
-<div id="somabot-clock" style="position:fixed;left:8px;bottom:8px;z-index:10;
- font:14px sans-serif;background:rgba(255,255,255,.85);padding:2px 6px;
- border-radius:3px"></div>
+<div id="somabot-controls" style="position:fixed;left:8px;right:8px;bottom:8px;z-index:10;
+ display:flex;flex-wrap:wrap;gap:6px 10px;align-items:center;font:14px sans-serif;
+ background:rgba(255,255,255,.88);padding:4px 8px;border-radius:4px">
+ <button id="somabot-play" type="button" style="font:inherit;min-width:4.5em">pause</button>
+ <input id="somabot-time" type="range" min="0" max="1000" value="0" step="1"
+  aria-label="replay time" style="flex:1 1 120px;min-width:80px">
+ <label>speed <select id="somabot-speed" style="font:inherit">
+  <option value="0.25">0.25\u00d7</option><option value="0.5">0.5\u00d7</option>
+  <option value="1" selected>1\u00d7</option><option value="2">2\u00d7</option>
+  <option value="4">4\u00d7</option></select></label>
+ <span id="somabot-clock"></span>
+</div>
 <script>
 (function () {
   var speed = %(speed)r, total = %(total)r;
   var clock = document.getElementById("somabot-clock");
+  var button = document.getElementById("somabot-play");
+  var slider = document.getElementById("somabot-time");
+  var menu = document.getElementById("somabot-speed");
+  var dragging = false;
+  function animator() { return (window.viewer && viewer.animator) || null; }
   function tick() {
-    var t = (window.viewer && viewer.animator) ? viewer.animator.time * speed : 0;
-    clock.textContent = "robot time " + Math.min(t, total).toFixed(1) + " s of " +
-      total.toFixed(1) + " s" + (speed > 1 ? "  (played " + speed + "\u00d7 as fast)" : "");
+    var a = animator(), t = a ? a.time : 0, d = a ? a.duration : 0;
+    if (!dragging && d > 0) slider.value = Math.round(1000 * Math.min(t / d, 1));
+    button.textContent = a && a.playing && t < d ? "pause" : "play";
+    var rate = speed * parseFloat(menu.value);
+    clock.textContent = "robot time " + Math.min(t * speed, total).toFixed(1) + " s of " +
+      total.toFixed(1) + " s" + (rate !== 1 ? "  (played " + rate + "\u00d7 as fast)" : "");
   }
+  button.addEventListener("click", function () {
+    var a = animator(); if (!a) return;
+    if (a.playing && a.time < a.duration) { a.pause(); }
+    else { if (a.time >= a.duration) a.reset(); a.play(); }
+    tick();
+  });
+  slider.addEventListener("input", function () {
+    var a = animator(); if (!a) return;
+    dragging = true;
+    var t = slider.value / 1000 * a.duration;
+    a.seek(t); a.display_progress(t);
+  });
+  slider.addEventListener("change", function () { dragging = false; });
+  menu.addEventListener("change", function () {
+    var a = animator(); if (a) a.mixer.timeScale = parseFloat(menu.value);
+    tick();
+  });
   setInterval(tick, 100);
   tick();
 })();
@@ -240,7 +335,8 @@ _CLOCK = """
 def static_html(result, *, fps: int = 25, target=None, offset=None, speed: float = 1.0,
                 marks: dict | None = None) -> str:
     """A self-contained HTML page replaying the run (starts and stops a meshcat server),
-    with the robot's time shown in a corner.
+    with play/pause, a time slider, a speed menu and the robot's time along its
+    bottom edge.
 
     The server lives only while the page is made, so the URL meshcat announces is dead
     once this returns: it is kept out of stdout and stderr alike."""
