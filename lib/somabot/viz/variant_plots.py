@@ -16,9 +16,6 @@ from somabot.assembly.figures import Figure as SomaFigure
 from somabot.assembly.figures import as_plan
 from somabot.viz.assembly_plots import plot_plan_layers
 
-#: The cube's edge on the table (mm), as in the scenes.
-_CUBE_MM = 20.0
-
 
 def plot_places(task: dict) -> Figure:
     """The table seen from above: the arm's base at the origin, the cube at A (its arrow
@@ -30,7 +27,9 @@ def plot_places(task: dict) -> Figure:
     ax.text(0, 0, "arm\nbase", ha="center", va="center", fontsize=8)
     for r in (200, 300, 400):
         ax.add_patch(Circle((0, 0), r, fill=False, edgecolor="#dddddd", lw=0.8))
-    h = _CUBE_MM / 2
+    from somabot.workcell import UNIT
+
+    h = UNIT / 2
     ax.add_patch(Rectangle((ax_ - h, ay - h), 2 * h, 2 * h, facecolor="#f2d28c",
                            edgecolor="black"))
     ax.add_patch(FancyArrowPatch((ax_ - h * 0.8, ay), (ax_ + h * 0.8, ay),
