@@ -367,9 +367,10 @@ def test_hidden_cases_change_with_the_seed_and_differ_from_the_visible_ones():
 
 @needs_sandbox
 def test_partial_credit_for_a_partly_right_function():
+    # Wrong for the horizontal grasps only, whatever the graded gripper calls them.
     cells = _solution_cells("unit2-rotation")
     wrong_x = [c if c["label"] != "code_rotation" else dict(c, source=c["source"].replace(
-        "return pitch @ roll", "return pitch @ roll if code[0] != 'X' else roll @ pitch"))
+        "return pitch @ roll", "return pitch @ roll if old_axis[2] else roll @ pitch"))
         for c in cells]
     with Sandbox() as box:
         graded = Referee(box, seed="1").grade("rotation.code_rotation", "my_code_rotation",

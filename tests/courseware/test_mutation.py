@@ -19,6 +19,10 @@ from helpers import present_assignments
 #: The hidden cases' seeds every mutant that passes its self-check is graded on.
 SEEDS = (1, 2, 3)
 
+# Self-checking every mutant takes minutes on a quiet machine and several times that
+# on a loaded one; the module's first test pays for the shared fixture.
+pytestmark = pytest.mark.timeout(3600)
+
 
 @pytest.fixture(scope="module")
 def self_checked():

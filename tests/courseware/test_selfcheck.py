@@ -44,8 +44,7 @@ def _with_mistake(assignment: str, grade_id: str, qid: str, name: str):
     nb = read(REPO / "solutions" / assignment / notebook_name(assignment))
     namespace: dict = {"__name__": "__main__"}
     exec(next(c.source for c in nb.cells if c.cell_type == "code"), namespace)
-    for qid_ in variants.NAMES:  # as the referee binds each variant (the default here)
-        exec(variants.grader_cell(qid_, None)["source"], namespace)
+    exec(variants.grader_cell(None)["source"], namespace)  # as the referee (default)
     mistake = MISTAKES[assignment][grade_id][0]()
     for c in answer_cells(nb.cells, len(nb.cells)):
         source = mistake if c["label"] == f"answer cell {grade_id!r}" else c["source"]

@@ -13,8 +13,9 @@ wrote it -- and for each question
 3. judges that data in this process, which never runs student code.
 
 A value question is asked in the student's variant (:mod:`~somabot.grading.variants`,
-from the key the referee is given): a cell binding it to its notebook name runs ahead of
-the answer cells, and the judge is given it as its one case.
+from the key the referee is given): a cell binding every variant to its notebook name
+runs ahead of the answer cells of every question, and a value question's judge is given
+its variant as its one case.
 
 Nothing the student's kernel printed, displayed or saved is read, and nothing the sandbox
 sends back is trusted: its report must be the runner's events (checked by the sandbox)
@@ -145,11 +146,9 @@ class Referee:
         if too_large:
             return Graded(qid, q.title, wrong(too_large), 0.0)
         cases = self.cases(q)
-        # A value question's variant is bound to its notebook name before the answer
-        # cells run, as the notebook's lesson cell binds it in the student's kernel.
-        setting = None if q.is_function else variants.grader_cell(q.qid, self.variant_key)
-        if setting is not None:
-            cells = [setting, *cells]
+        # The variants are bound to their notebook names before the answer cells run,
+        # as the notebooks' lesson cells bind them in the student's kernel.
+        cells = [variants.grader_cell(self.variant_key), *cells]
         run = [c for c in cells if _key(c) not in self._slow]
         request = {"cells": run, "name": name, "cases": cases if q.is_function else [],
                    "arguments": q.arguments,

@@ -25,8 +25,8 @@ secret each term gives everybody new variants.
 
 A variant is plain data (JSON types). The notebook binds it to a name
 (:data:`NAMES`: ``task_a_to_c = my_variant("robot.program_a_to_c")``), so an answer cell
-may compute from it; the referee binds the same name, to the student's variant, ahead
-of the answer cells it runs.
+may compute from it; the referee binds every such name, to the student's variants,
+ahead of the answer cells it runs for any question.
 """
 
 from __future__ import annotations
@@ -149,11 +149,11 @@ DEFAULT_ROTATION = {"from": 1, "to": 17, "via": [1, 18, 17], "codes": ["YX1", "Z
 
 @cache
 def rotation_set() -> tuple[dict, ...]:
-    """Every pair of orientations two steps apart on Table 1, with its best route (all
-    of them pick from above, codes ``Z?``/``Y?``); left out: those where the default's
-    codes (YX1 then ZZ-) also lead from start to end."""
-    from somabot.grading.rotation_questions import best_route_of
-    from somabot.rotation import table1
+    """Every pair of orientations two steps apart on Table 1, with its best route (the
+    library's: cheapest, ties to the smaller sequence; all of them pick from above,
+    codes ``Z?``/``Y?``); left out: those where the default's codes (YX1 then ZZ-)
+    also lead from start to end."""
+    from somabot.rotation import routes, table1
 
     t = table1.table()
     out = []
@@ -161,13 +161,12 @@ def rotation_set() -> tuple[dict, ...]:
         for b in range(1, 25):
             if a == b or t[a - 1][b - 1] not in ("0",):
                 continue
-            via = best_route_of(t, a, b)
-            if len(via) != 3:
+            best = routes.best_route(a, b)
+            if len(best.via) != 3:
                 continue
-            codes = [t[u - 1][v - 1] for u, v in zip(via, via[1:])]
             default = table1.apply(table1.apply(a, "YX1"), "ZZ-")
             if default != b:
-                out.append({"from": a, "to": b, "via": list(via), "codes": codes})
+                out.append({"from": a, "to": b, "via": list(best.via), "codes": list(best.codes)})
     return tuple(out)
 
 
@@ -274,13 +273,13 @@ def cases(qid: str, key: str | None) -> list:
     return [] if v is None else [v]
 
 
-def grader_cell(qid: str, key: str | None) -> dict | None:
-    """The cell the referee runs ahead of the answer cells: the variant bound to its
-    notebook name, as a literal."""
-    v = variant(qid, key)
-    if v is None:
-        return None
-    return {"label": GRADER_CELL, "source": f"{NAMES[qid]} = {v!r}\n"}
+def grader_cell(key: str | None) -> dict:
+    """The cell the referee runs ahead of the answer cells of every question: each
+    variant bound to its notebook name, as a literal, as the notebooks' lesson cells
+    bind them in the student's kernel (so an answer cell that reads its variant runs
+    when a later question is graded too)."""
+    source = "".join(f"{name} = {variant(qid, key)!r}\n" for qid, name in NAMES.items())
+    return {"label": GRADER_CELL, "source": source}
 
 
 def my_variant(qid: str) -> dict:
