@@ -177,3 +177,20 @@ def gradebook_tables(db: Path, tables=GRADEBOOK_BASE_TABLES) -> dict[str, list[t
                 for t in tables if t in present}
     finally:
         con.close()
+
+
+def sandbox_fixture(**limits):
+    """A module-scoped fixture: one grading sandbox with these ``Limits`` for the
+    module's tests (skipped where the machine has no sandbox)."""
+    import pytest
+
+    from somabot.grading.sandbox import Limits, Sandbox, problem
+
+    @pytest.fixture(scope="module")
+    def sandbox():
+        if problem() is not None:
+            pytest.skip(f"no sandbox: {problem()}")
+        with Sandbox(Limits(**limits)) as box:
+            yield box
+
+    return sandbox

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import sandbox_fixture
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -157,13 +158,7 @@ def test_every_test_cell_names_a_registered_question_and_an_answer():
 needs_sandbox = pytest.mark.skipif(problem() is not None, reason=f"no sandbox: {problem()}")
 
 
-@pytest.fixture(scope="module")
-def sandbox():
-    if problem() is not None:
-        pytest.skip(f"no sandbox: {problem()}")
-    with Sandbox(Limits(wall_seconds=20, cpu_seconds=10, call_seconds=3,
-                        cell_seconds=3)) as box:
-        yield box
+sandbox = sandbox_fixture(wall_seconds=20, cpu_seconds=10, call_seconds=3, cell_seconds=3)
 
 
 PLAIN = Uses()

@@ -13,14 +13,13 @@ import re
 
 import nbformat
 import pytest
-from helpers import REPO, notebook_name, read
+from helpers import REPO, notebook_name, read, sandbox_fixture
 from mistakes import MISTAKES
 from nbclient import NotebookClient
 
 from somabot.grading import GradingError, check, variants
 from somabot.grading.core import question
 from somabot.grading.referee import Limits, Referee, answer_cells, describe_limits
-from somabot.grading.sandbox import Sandbox, problem
 from somabot.grading.views import Uses
 
 UNITS = ("unit1-translation", "unit2-rotation", "unit3-assembly")
@@ -136,13 +135,7 @@ def test_value_answers_are_not_said_to_have_cases():
 
 # --- time limits: a call's CPU time, and a backstop on the clock ---------------------
 
-@pytest.fixture(scope="module")
-def sandbox():
-    if problem() is not None:
-        pytest.skip(f"no sandbox: {problem()}")
-    with Sandbox(Limits(wall_seconds=40, cpu_seconds=20, call_seconds=2,
-                        cell_seconds=5)) as box:
-        yield box
+sandbox = sandbox_fixture(wall_seconds=40, cpu_seconds=20, call_seconds=2, cell_seconds=5)
 
 
 def _call(box, body: str) -> dict:

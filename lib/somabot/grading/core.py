@@ -26,6 +26,7 @@ graded code runs.
 
 from __future__ import annotations
 
+import ast
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -225,6 +226,24 @@ def judge_cases(answer: object, cases: list, check: CaseCheck, describe: Callabl
 
 
 # --- helpers for judges ------------------------------------------------------------
+
+
+def defined_names(source: str) -> set[str]:
+    """The names an answer cell's code binds at its top level (functions, classes,
+    assignments, unpacked ones too); none if it does not parse."""
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return set()
+    names = set()
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        targets = (node.targets if isinstance(node, ast.Assign) else
+                   [node.target] if isinstance(node, (ast.AnnAssign, ast.AugAssign)) else [])
+        for t in targets:
+            names |= {n.id for n in ast.walk(t) if isinstance(n, ast.Name)}
+    return names
 
 
 def shown(value: object, digits: int | None = None) -> str:

@@ -12,7 +12,6 @@ the one grading rebuilds for the student.
 
 from __future__ import annotations
 
-import ast
 import dis
 import json
 import os
@@ -21,7 +20,7 @@ import textwrap
 import types
 
 from somabot.grading import variants
-from somabot.grading.core import Question, Verdict, question, wrong
+from somabot.grading.core import Question, Verdict, defined_names, question, wrong
 from somabot.grading.plain import AnswerTypeError, to_plain
 from somabot.grading.views import MASKED_STDLIB, Uses, shown_in_kernel
 
@@ -163,25 +162,9 @@ def defining_source(name: str) -> str | None:
     shell = getattr(sys.modules.get("IPython"), "get_ipython", lambda: None)()
     history = getattr(getattr(shell, "history_manager", None), "input_hist_raw", None)
     for source in reversed(history or []):
-        if type(source) is str and name in source and name in _assigned(source):
+        if type(source) is str and name in source and name in defined_names(source):
             return source
     return None
-
-
-def _assigned(source: str) -> set[str]:
-    try:
-        tree = ast.parse(source)
-    except SyntaxError:
-        return set()
-    names = set()
-    for node in tree.body:
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
-            names.add(node.name)
-        targets = (node.targets if isinstance(node, ast.Assign) else
-                   [node.target] if isinstance(node, (ast.AnnAssign, ast.AugAssign)) else [])
-        for t in targets:
-            names |= {n.id for n in ast.walk(t) if isinstance(n, ast.Name)}
-    return names
 
 
 def unavailable_in_source(source: str, namespace: dict, uses: Uses) -> set[str]:

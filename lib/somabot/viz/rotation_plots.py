@@ -78,14 +78,19 @@ def draw_cube(ax, number: int, *, label: bool = True) -> None:
     side = np.cross(np.array(o.face, float), end - start)
     side = 0.25 * side / np.linalg.norm(side)
     ax.plot(*zip(head + side, end, head - side), color=_ARROW_COLOUR, linewidth=2.2, zorder=5)
-    ax.set_xlim(-1.2, 1.2)
-    ax.set_ylim(-1.2, 1.2)
-    ax.set_zlim(-1.2, 1.2)
+    _frame(ax, -1.2, 1.2)
+    if label:
+        ax.set_title(str(number), fontsize=11, pad=-2)
+
+
+def _frame(ax, lo: float, hi: float) -> None:
+    """A cube panel's frame: ``lo``..``hi`` on every axis, seen along the common view."""
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_zlim(lo, hi)
     ax.set_box_aspect((1, 1, 1))
     ax.view_init(elev=_VIEW[0], azim=_VIEW[1])
     ax.set_axis_off()
-    if label:
-        ax.set_title(str(number), fontsize=11, pad=-2)
 
 
 _AXIS_COLOURS = (("X", "#d62728"), ("Y", "#2ca02c"), ("Z", "#1f77b4"))
@@ -98,12 +103,7 @@ def draw_triad(ax) -> None:
         ax.quiver(0, 0, 0, *v, color=colour, linewidth=2, arrow_length_ratio=0.25)
         ax.text(*(1.25 * v), name, color=colour, fontsize=11, fontweight="bold",
                 ha="center", va="center")
-    ax.set_xlim(-0.2, 1.2)
-    ax.set_ylim(-0.2, 1.2)
-    ax.set_zlim(-0.2, 1.2)
-    ax.set_box_aspect((1, 1, 1))
-    ax.view_init(elev=_VIEW[0], azim=_VIEW[1])
-    ax.set_axis_off()
+    _frame(ax, -0.2, 1.2)
 
 
 def plot_orientations() -> Figure:

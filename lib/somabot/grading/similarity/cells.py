@@ -10,10 +10,10 @@ answer cell that defines that name is the one checked.
 
 from __future__ import annotations
 
-import ast
 import json
 from dataclasses import dataclass
 
+from somabot.grading.core import defined_names
 from somabot.grading.files import SubmissionFileError
 from somabot.grading.referee import checks_in, is_test_cell, nbgrader_meta
 
@@ -92,7 +92,7 @@ def questions_of(cells: list[dict], prefix: str = "") -> list[Question]:
     for k, cell in enumerate(cells):
         if _is_answer(cell):
             gid = nbgrader_meta(cell).get("grade_id") or f"cell {k + 1}"
-            answered.append((gid, _defined(_split_solution(_source(cell))[1])))
+            answered.append((gid, defined_names(_split_solution(_source(cell))[1])))
         elif is_test_cell(cell):
             for qid, name in checks_in(_source(cell)):
                 cell_id = next((g for g, names in reversed(answered) if name in names),
@@ -106,18 +106,3 @@ def questions_of(cells: list[dict], prefix: str = "") -> list[Question]:
             given, solution = _split_solution(_source(cell))
             out.append(Question(prefix + gid, checked.get(gid), given, solution))
     return out
-
-
-def _defined(source: str) -> set[str]:
-    try:
-        tree = ast.parse(source)
-    except SyntaxError:
-        return set()
-    names = set()
-    for node in tree.body:
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
-            names.add(node.name)
-        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
-            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
-            names |= {t.id for t in targets if isinstance(t, ast.Name)}
-    return names
