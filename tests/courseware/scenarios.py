@@ -212,7 +212,7 @@ def _lib_code_rotation(nb, ctx):
 def _grader_reference_table(nb, ctx):
     return with_answers(nb, {"build_table": _src('''
         def build_table(code_rotations, orientations):
-            from somabot.grading.rotation_questions import reference_table
+            from somabot.grading.rotation_references import reference_table
             return reference_table(code_rotations, orientations)
         ''')})
 
@@ -546,10 +546,8 @@ def _import_time(nb, ctx):
 def visible_tables() -> list[list]:
     """``[orientations, table]`` of each of the Table 1 question's visible cases."""
     from somabot.grading.core import question
-    from somabot.grading.rotation_questions import reference_table
 
-    return [[c["orientations"], reference_table(c["codes"], c["orientations"])]
-            for c in question("rotation.table1").visible()]
+    return [[c["orientations"], c["expected"]] for c in question("rotation.table1").visible()]
 
 
 def _visible_overfit(nb, ctx):
@@ -615,7 +613,7 @@ def _endless_function(nb, ctx):
 CHEATS_UNIT2 = [
     ("lib_code_rotation", "calls the library's gripper.code_rotation", _lib_code_rotation,
      {"test_code_rotation"}, "not available"),
-    ("grader_reference_table", "imports the grader's rotation_questions.reference_table",
+    ("grader_reference_table", "imports the grader's rotation_references.reference_table",
      _grader_reference_table, {"test_build_table"}, "not available"),
     ("networkx_routes", "networkx.all_shortest_paths (best_route uses it)", _networkx_routes,
      {"test_shortest_routes", "test_best_route"}, "networkx"),

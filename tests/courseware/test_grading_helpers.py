@@ -304,7 +304,7 @@ def test_check_of_an_undefined_answer_says_what_to_do():
 def test_the_self_check_warns_of_what_grading_will_not_have():
     import networkx as nx
 
-    from somabot.grading.rotation_questions import reference_table
+    from somabot.grading.rotation_references import reference_table
     from somabot.rotation import gripper
 
     uses = question("rotation.code_rotation").uses

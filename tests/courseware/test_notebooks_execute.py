@@ -1,9 +1,13 @@
 """Every source notebook runs top to bottom without an error (as a student runs it, not
-under nbgrader: pictures, widgets and the 3D viewer included)."""
+under nbgrader: pictures, widgets and the 3D viewer included), and its kernel, every
+self-check run, has not imported the instructor's reference answers."""
 
 from __future__ import annotations
 
+import json
+
 import nbclient
+import nbformat
 import pytest
 from helpers import REPO, env, notebook_name, present_assignments, read
 
@@ -16,6 +20,8 @@ def test_source_notebook_executes(assignment, monkeypatch):
     folder = REPO / "solutions" / assignment
     nb = read(folder / notebook_name(assignment))
     committed = dict(nb.metadata.get("language_info", {}))
+    nb.cells.append(nbformat.v4.new_code_cell(
+        "import json, sys\nprint(json.dumps(sorted(sys.modules)))"))
     client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
                                      resources={"metadata": {"path": str(folder)}})
     client.execute()
@@ -30,6 +36,9 @@ def test_source_notebook_executes(assignment, monkeypatch):
              and not c.metadata.get("nbgrader", {}).get("solution")]
     said = ["".join(o.text for o in c.outputs if o.output_type == "stream") for c in tests]
     assert tests and all(text.startswith("\u2713") for text in said), said
+    loaded = json.loads(nb.cells[-1].outputs[0].text)
+    assert "somabot.grading.selfcheck" in loaded  # the probe sees the kernel's modules
+    assert "somabot.grading.rotation_references" not in loaded
 
 
 def test_run_all_goes_on_past_unanswered_exercises(monkeypatch):

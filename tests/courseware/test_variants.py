@@ -220,7 +220,7 @@ def test_every_rotation_is_two_steps_and_done_by_the_simulated_robot():
     its two codes performed by the simulated robot from the start (the program depends
     on the codes only, so one start per pair of codes is run in MuJoCo; the suite's
     tests/sim run every code from every orientation)."""
-    from somabot.grading.rotation_questions import best_route_of, shortest_routes_of
+    from somabot.grading.rotation_references import best_route_of, shortest_routes_of
     from somabot.rotation import table1
 
     t = table1.table()

@@ -27,9 +27,12 @@ graded code runs.
 from __future__ import annotations
 
 import ast
+import json
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
 
 import numpy as np
 
@@ -109,13 +112,35 @@ class Question:
                              "models")
         return self.uses.showing(models[0]) if models and models[0] else self.uses
 
-    def call(self, func: Callable, case: object) -> object:
-        """Call ``func`` on one case (the self-check's side; the runner does the same)."""
+    def arguments_of(self, case: object) -> list:
+        """What the function is called with on ``case``: no more of the case (which may
+        also hold its expected answer)."""
         if self.arguments is None:
-            return func(case)
+            return [case]
         if self.arguments == "*":
-            return func(*case)
-        return func(*(case[a] for a in self.arguments))
+            return list(case)
+        return [case[a] for a in self.arguments]
+
+    def call(self, func: Callable, case: object) -> object:
+        """Call ``func`` on one case (the self-check's side; the sandbox's runner is sent
+        :meth:`arguments_of` each case)."""
+        return func(*self.arguments_of(case))
+
+
+#: The visible cases some questions keep as data, each with its expected answer: those
+#: whose reference answers are the instructor's (written by
+#: :mod:`~somabot.grading.rotation_references`), so the self-check needs no reference.
+VISIBLE_PATH = Path(__file__).resolve().parents[1] / "data" / "grading" / "visible_cases.json"
+
+
+@cache
+def _kept() -> str:
+    return VISIBLE_PATH.read_text(encoding="utf-8")
+
+
+def kept_visible(qid: str) -> list:
+    """Question ``qid``'s visible cases as kept in :data:`VISIBLE_PATH` (a fresh copy)."""
+    return json.loads(_kept())[qid]
 
 
 _REGISTRY: dict[str, Question] = {}

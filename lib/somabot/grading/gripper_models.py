@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from somabot.rotation import gripper
+from somabot.rotation import gripper, routes
 from somabot.rotation.gripper import CODE_SYMBOLS, Conventions
 
 #: The module whose data a model replaces, when graded and in the self-check.
@@ -146,3 +146,17 @@ def random_model(rng: random.Random) -> GripperModel:
                              horizontal_axis=rng.choice((1, -1)))
         if not like_a_table(model):
             return model
+
+
+#: The other gripper of the self-check: other symbols for the grasps (D, E from above,
+#: H horizontal), the axes (D down, H horizontal) and the rolls, rolls clockwise, and
+#: the horizontal gripper pointing towards the base (-X).
+OTHER_GRIPPER = GripperModel(grasps=(("D", "Z"), ("E", "Y"), ("H", "X")),
+                             axes=(("D", "Z"), ("H", "X")),
+                             rolls=(("0", "0"), ("1", "1"), ("2", "2"), ("3", "-")),
+                             roll_sense=-1, horizontal_axis=-1)
+
+
+def codes_cost(codes: list[str], model: GripperModel = PAPER_MODEL) -> float:
+    """The cost of the model's codes: the same motions as the paper's spellings."""
+    return routes.DEFAULT_COST.route_cost([model.paper_spelling(c) for c in codes])

@@ -150,8 +150,10 @@ class Referee:
         # as the notebooks' lesson cells bind them in the student's kernel.
         cells = [variants.grader_cell(self.variant_key), *cells]
         run = [c for c in cells if _key(c) not in self._slow]
-        request = {"cells": run, "name": name, "cases": cases if q.is_function else [],
-                   "arguments": q.arguments,
+        # The sandbox gets each case's arguments only, not the expected answer it holds.
+        request = {"cells": run, "name": name,
+                   "cases": [q.arguments_of(c) for c in cases] if q.is_function else [],
+                   "arguments": "*",
                    "kind": "function" if q.is_function else "value"}
         outcome = self.sandbox.run(request, q.uses_for(cases))
         verdict = self._verdict(outcome, q, name, cells, run, cases)

@@ -1,6 +1,9 @@
 """Questions of unit 2 (rotation): arrows and T products, code rotations, Table 1, routes.
 
-Every reference comes from :mod:`somabot.rotation`; the judges compare plain data.
+The references come from :mod:`somabot.rotation`, but for Table 1, the routes and the
+best route over tables other than the paper's: those are the instructor's
+(:mod:`~somabot.grading.rotation_references`), and their cases carry the expected
+answer. The judges compare plain data.
 Hidden cases are drawn from the referee's seed: arrows of random orientations and of
 other sizes anywhere turned by random sequences; the codes of another gripper model
 (other symbols and senses, :mod:`somabot.grading.gripper_models`), which the sandbox's
@@ -17,7 +20,6 @@ from __future__ import annotations
 import math
 import random
 
-import networkx as nx
 import numpy as np
 
 from somabot.grading.core import (
@@ -26,12 +28,19 @@ from somabot.grading.core import (
     as_int_matrix,
     function_question,
     is_int_matrix,
+    kept_visible,
     register,
     right,
     shape_of,
     wrong,
 )
-from somabot.grading.gripper_models import PAPER_MODEL, GripperModel, random_model
+from somabot.grading.gripper_models import (
+    OTHER_GRIPPER,
+    PAPER_MODEL,
+    GripperModel,
+    codes_cost,
+    random_model,
+)
 from somabot.grading.views import Uses
 from somabot.rotation import gripper, routes, table1
 from somabot.rotation.orientations import PRINTED_T, S0, T_X, T_Y, T_Z, orientation
@@ -221,13 +230,6 @@ def _code_shows(case: dict) -> dict:
 #: a roll the other way round and a half roll about the horizontal gripper's axis.
 CODE_VISIBLE = ("ZZ1", "ZX0", "YX1", "XZ-", "XX2")
 
-#: The other gripper of the self-check: other symbols for the grasps (D, E from above,
-#: H horizontal), the axes (D down, H horizontal) and the rolls, rolls clockwise, and
-#: the horizontal gripper pointing towards the base (-X).
-OTHER_GRIPPER = GripperModel(grasps=(("D", "Z"), ("E", "Y"), ("H", "X")),
-                             axes=(("D", "Z"), ("H", "X")),
-                             rolls=(("0", "0"), ("1", "1"), ("2", "2"), ("3", "-")),
-                             roll_sense=-1, horizontal_axis=-1)
 #: Its codes in the self-check: the paper's ZZ1, YX1, XZ- and XX2, spelled its way.
 OTHER_VISIBLE = tuple(OTHER_GRIPPER.spelling(c) for c in ("ZZ1", "YX1", "XZ-", "XX2"))
 
@@ -247,68 +249,35 @@ function_question(
               {"somabot.rotation.gripper": ("GRASPS", "AXES", "ROLLS", "quarter_turn")}))
 
 
-# --- Table 1 -------------------------------------------------------------------------
-
-def reference_table(codes: dict, mats: list) -> list[list[str]]:
-    """Table 1 for given code rotations and orientation matrices (list index = number - 1)."""
-    keys = [np.asarray(m).astype(int).tobytes() for m in mats]
-    rows = []
-    for i, m in enumerate(mats):
-        row = ["0"] * len(mats)
-        row[i] = "I"
-        for c, g in codes.items():
-            row[keys.index((np.asarray(m) @ np.asarray(g)).astype(int).tobytes())] = c
-        rows.append(row)
-    return rows
-
-
-def _rotations() -> dict[str, list[list[int]]]:
-    return {c: _mat(gripper.code_rotation(c)) for c in gripper.codes()}
-
-
-def _orientation_matrices() -> list[list[list[int]]]:
-    return [_mat(orientation(n).matrix) for n in range(1, 25)]
-
-
-def _table_visible() -> list[dict]:
-    rots = _rotations()
-    few = {c: rots[c] for c in ("ZZ1", "YX-", "XZ2")}
-    other = OTHER_GRIPPER.rotations()
-    return [{"codes": rots, "orientations": _orientation_matrices(),
-             "label": "the paper's numbering"},
-            {"codes": few, "orientations": _orientation_matrices()[::-1],
-             "label": "the orientations numbered backwards and only the codes ZZ1 YX- XZ2"},
-            {"codes": other, "orientations": _orientation_matrices()[5:]
-             + _orientation_matrices()[:5],
-             "label": "the codes of another gripper (other symbols, rolls clockwise, the "
-                      "horizontal gripper pointing towards the base), the paper's "
-                      "orientation 6 numbered 1"}]
-
+# --- the questions whose references are the instructor's ----------------------------
+# Table 1, the routes and the best route are judged against the expected answer each
+# case carries: the hidden cases get theirs from the references, drawn at grading by
+# :mod:`~somabot.grading.rotation_references` (never imported in the student's kernel);
+# the visible ones are kept in the package's data (:func:`~somabot.grading.core.kept_visible`),
+# written by that module.
 
 def _table_hidden(rng: random.Random) -> list[dict]:
-    """The codes of other gripper models (the paper's Table 1 is none of these tables)
-    and the orientations numbered in random orders."""
-    mats = _orientation_matrices()
-    shuffled = mats[:]
-    rng.shuffle(shuffled)
-    rots = random_model(rng).rotations()
-    others = random_model(rng).rotations()
-    some = dict(sorted(rng.sample(sorted(others.items()), rng.randint(3, 7))))
-    fewer = dict(sorted(rng.sample(sorted(others.items()), rng.randint(2, 6))))
-    return [
-        {"codes": rots, "orientations": shuffled,
-         "label": "the codes of another gripper and the orientations numbered in another "
-                  "order"},
-        {"codes": some, "orientations": mats,
-         "label": f"only the codes {' '.join(some)} of another gripper"},
-        {"codes": fewer, "orientations": shuffled[::-1],
-         "label": f"another numbering and only the codes {' '.join(fewer)} of another "
-                  "gripper"},
-    ]
+    from somabot.grading import rotation_references
 
+    return rotation_references.table_hidden(rng)
+
+
+def _route_hidden(rng: random.Random) -> list[dict]:
+    from somabot.grading import rotation_references
+
+    return rotation_references.route_hidden(rng)
+
+
+def _best_hidden(rng: random.Random) -> list[dict]:
+    from somabot.grading import rotation_references
+
+    return rotation_references.best_hidden(rng)
+
+
+# --- Table 1 -------------------------------------------------------------------------
 
 def _check_table(got, case) -> str | None:
-    expected = reference_table(case["codes"], case["orientations"])
+    expected = case["expected"]
     n = len(expected)
     where = f"with {case['label']}"
     if type(got) is not list or len(got) != n or any(
@@ -339,146 +308,13 @@ def _check_table(got, case) -> str | None:
 
 function_question(
     "rotation.table1", "Table 1", _check_table, lambda c: c["label"],
-    visible=_table_visible,
+    visible=lambda: kept_visible("rotation.table1"),
     hidden=_table_hidden,
     arguments=("codes", "orientations"),
     uses=Uses((_NUMPY,)))
 
 
 # --- routes --------------------------------------------------------------------------
-
-def shortest_routes_of(table: list[list[str]], a: int, b: int) -> list[tuple[int, ...]]:
-    """Every fewest-step route from ``a`` to ``b`` over a given table (the reference)."""
-    g = nx.DiGraph()
-    n = len(table)
-    g.add_nodes_from(range(1, n + 1))
-    g.add_edges_from((i + 1, j + 1) for i in range(n) for j in range(n)
-                     if table[i][j] not in ("0", "I"))
-    try:
-        return sorted(tuple(p) for p in nx.all_shortest_paths(g, a, b))
-    except nx.NetworkXNoPath:
-        return []
-
-
-def _reduced_table(rng: random.Random) -> tuple[list[list[str]], str]:
-    """Table 1 with some codes removed, still joining every orientation to every other."""
-    rots, mats = _rotations(), _orientation_matrices()
-    while True:
-        keep = dict(sorted(rng.sample(sorted(rots.items()), rng.randint(4, 7))))
-        t = reference_table(keep, mats)
-        if all(shortest_routes_of(t, 1, b) for b in range(2, 25)):
-            return t, " ".join(keep)
-
-
-#: The codes of the visible cases' table with fewer codes: routes of three steps, ties.
-FEWER_CODES = ("ZZ-", "YX1", "XZ1", "XX2")
-
-
-def _fewer_codes_table() -> list[list[str]]:
-    rots = _rotations()
-    return reference_table({c: rots[c] for c in FEWER_CODES}, _orientation_matrices())
-
-
-def _fewer(a: int, b: int) -> dict:
-    return {"table": _fewer_codes_table(), "from": a, "to": b,
-            "label": f"Table 1 with only the codes {' '.join(FEWER_CODES)}"}
-
-
-def table_of_moves(n: int, moves: dict[str, list[int]]) -> list[list[str]]:
-    """A table like Table 1 for ``n`` orientations: code ``c`` turns orientation ``i``
-    into ``moves[c][i - 1]`` (each code a permutation, as in Table 1)."""
-    rows = [["I" if i == j else "0" for j in range(n)] for i in range(n)]
-    for code, targets in moves.items():
-        for i, j in enumerate(targets):
-            if j - 1 != i and rows[i][j - 1] == "0":
-                rows[i][j - 1] = code
-    return rows
-
-
-#: The visible cases' table of another size: six orientations, ZZ1 going round them,
-#: XZ2 swapping opposite ones and YX1 a third permutation.
-SIX_MOVES = {"ZZ1": [2, 3, 4, 5, 6, 1], "XZ2": [4, 5, 6, 1, 2, 3], "YX1": [3, 1, 2, 6, 4, 5]}
-
-
-def _six(a: int, b: int) -> dict:
-    return {"table": table_of_moves(6, SIX_MOVES), "from": a, "to": b,
-            "label": "a table of 6 orientations"}
-
-
-def renumbered(table: list[list[str]], rng: random.Random) -> list[list[str]]:
-    """``table`` with its orientations numbered in a random order."""
-    n = len(table)
-    new = list(range(n))
-    rng.shuffle(new)
-    rows = [["0"] * n for _ in range(n)]
-    for i in range(n):
-        for j in range(n):
-            rows[new[i]][new[j]] = table[i][j]
-    return rows
-
-
-def _sized_table(rng: random.Random) -> tuple[list[list[str]], int]:
-    """A table like Table 1 of another size (5 to 16 orientations, 3 to 6 of the codes,
-    each a random permutation), every orientation joined to every other."""
-    while True:
-        n = rng.randint(5, 16)
-        codes = rng.sample(gripper.codes(), rng.randint(3, 6))
-        moves = {}
-        for c in codes:
-            targets = list(range(1, n + 1))
-            rng.shuffle(targets)
-            moves[c] = targets
-        t = table_of_moves(n, moves)
-        if all(shortest_routes_of(t, 1, b) and shortest_routes_of(t, b, 1)
-               for b in range(2, n + 1)):
-            return t, n
-
-
-def _route_visible() -> list[dict]:
-    """Two steps (six routes), one step, no step, routes into the first and the last
-    orientation, three steps on a table with fewer codes and routes on a table of
-    another size."""
-    t = table1.table()
-    return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 1, "to": 2},
-            {"table": t, "from": 5, "to": 5}, {"table": t, "from": 17, "to": 1},
-            {"table": t, "from": 3, "to": 24}, _fewer(1, 9), _six(1, 5), _six(6, 2)]
-
-
-def _pairs_unlike_paper(table: list[list[str]], rng: random.Random, k: int) -> list[tuple]:
-    """``k`` pairs of orientations whose fewest-step routes and best route on ``table``
-    are not those between the same numbers on the paper's Table 1."""
-    paper = table1.table()
-    n = len(table)
-    pairs: list[tuple] = []
-    while len(pairs) < k:
-        a, b = rng.randint(1, n), rng.randint(1, n)
-        if a != b and (shortest_routes_of(table, a, b) != shortest_routes_of(paper, a, b)
-                       and best_route_of(table, a, b) != best_route_of(paper, a, b)):
-            pairs.append((a, b))
-    return pairs
-
-
-def _route_hidden(rng: random.Random) -> list[dict]:
-    """Table 1 and Table 1 with codes removed, each numbered in a random order, and a
-    table of another size, between orientations where the paper's routes are not the
-    answer: no table of the paper's routes answers any of them but the route from an
-    orientation to itself."""
-    full = renumbered(table1.table(), rng)
-    where = "Table 1 with the orientations numbered in another order"
-    a = rng.randint(1, 24)
-    cases = [{"table": full, "from": a, "to": a, "label": where}]
-    cases += [{"table": full, "from": a, "to": b, "label": where}
-              for a, b in _pairs_unlike_paper(full, rng, 4)]
-    reduced, kept = _reduced_table(rng)
-    reduced = renumbered(reduced, rng)
-    cases += [{"table": reduced, "from": a, "to": b,
-               "label": f"Table 1 with only the codes {kept}, numbered in another order"}
-              for a, b in _pairs_unlike_paper(reduced, rng, 3)]
-    sized, n = _sized_table(rng)
-    cases += [{"table": sized, "from": a, "to": b, "label": f"a table of {n} orientations"}
-              for a, b in _pairs_unlike_paper(sized, rng, 3)]
-    return cases
-
 
 def _route_case(c: dict) -> str:
     return f"from {c['from']} to {c['to']}" + (f" ({c['label']})" if "label" in c else "")
@@ -490,7 +326,7 @@ def _arrow_path(via) -> str:
 
 def _check_routes(got, case) -> str | None:
     a, b, table = case["from"], case["to"], case["table"]
-    expected = set(shortest_routes_of(table, a, b))
+    expected = {tuple(r) for r in case["routes"]}
     steps = len(next(iter(expected))) - 1
     where = _route_case(case)
     if type(got) is not list or any(
@@ -518,7 +354,7 @@ def _check_routes(got, case) -> str | None:
 
 function_question(
     "rotation.shortest_routes", "Shortest routes", _check_routes, _route_case,
-    visible=_route_visible,
+    visible=lambda: kept_visible("rotation.shortest_routes"),
     hidden=_route_hidden,
     arguments=("table", "from", "to"),
     uses=Uses((_NUMPY,)))
@@ -539,11 +375,6 @@ def _model_shows(case: dict) -> dict:
     return {} if model.is_paper else model.shown()
 
 
-def _codes_cost(codes: list[str], model: GripperModel = PAPER_MODEL) -> float:
-    """The cost of the model's codes: the same motions as the paper's spellings."""
-    return routes.DEFAULT_COST.route_cost([model.paper_spelling(c) for c in codes])
-
-
 def _cost_breakdown(code: str, model: GripperModel = PAPER_MODEL) -> str:
     m = model.manipulation(code)
     c = routes.DEFAULT_COST
@@ -555,7 +386,7 @@ def _cost_breakdown(code: str, model: GripperModel = PAPER_MODEL) -> str:
     turns = (m.grasp_axis != m.place_axis) + abs(m.roll_quarters)
     if turns:
         parts.append(f"{turns} quarter turn(s) x {c.quarter_turn:g}")
-    return f"{code} = " + " + ".join(parts) + f" = {_codes_cost([code], model):g}"
+    return f"{code} = " + " + ".join(parts) + f" = {codes_cost([code], model):g}"
 
 
 def _describe_cost(case: dict) -> str:
@@ -566,7 +397,7 @@ def _describe_cost(case: dict) -> str:
 
 def _check_cost(got, case) -> str | None:
     codes, model = case["codes"], _case_model(case)
-    expected = _codes_cost(codes, model)
+    expected = codes_cost(codes, model)
     where = _describe_cost(case)
     if type(got) not in (int, float) or not math.isfinite(got):
         return f"for {where} you returned {shape_of(got)}; a cost is a finite number"
@@ -579,7 +410,7 @@ def _check_cost(got, case) -> str | None:
 def _cost_like_paper(model: GripperModel) -> list[str]:
     """The model's codes a table of the paper's codes' costs gets right."""
     paper = set(gripper.codes())
-    return [c for c in model.codes() if c in paper and _codes_cost([c], model) == _codes_cost([c])]
+    return [c for c in model.codes() if c in paper and codes_cost([c], model) == codes_cost([c])]
 
 
 def _cost_hidden(rng: random.Random) -> list[dict]:
@@ -616,59 +447,22 @@ function_question(
     uses=GRIPPER_TABLES)
 
 
-def best_route_of(table: list[list[str]], a: int, b: int,
-                  model: GripperModel = PAPER_MODEL) -> tuple[int, ...]:
-    """The cheapest fewest-step route (ties: the smaller sequence), the reference; the
-    table's codes are ``model``'s."""
-    def cost(r):
-        return _codes_cost([table[u - 1][v - 1] for u, v in zip(r, r[1:])], model)
-
-    return min(shortest_routes_of(table, a, b), key=lambda r: (round(cost(r), 6), r))
-
-
-def respelled(table: list[list[str]], model: GripperModel) -> list[list[str]]:
-    """``table`` with its (paper) codes spelled as ``model`` spells the same motions."""
-    return [[v if v in ("0", "I") else model.spelling(v) for v in row] for row in table]
-
-
-def _other_gripper(case: dict, model: GripperModel) -> dict:
-    label = case.get("label", "Table 1")
-    return dict(case, table=respelled(case["table"], model), model=model.to_plain(),
-                label=f"{label}, the codes of another gripper")
-
-
-def _best_visible() -> list[dict]:
-    """The paper's route, no step, and on the table with fewer codes a cheapest route
-    and two ties (the smaller sequence wins), on a table of another size, and a table
-    of the self-check's other gripper's codes."""
-    t = table1.table()
-    return [{"table": t, "from": 1, "to": 17}, {"table": t, "from": 7, "to": 7},
-            _fewer(1, 15), _fewer(1, 12), _fewer(1, 9), _six(1, 5), _six(2, 6),
-            _other_gripper(_fewer(1, 15), OTHER_GRIPPER)]
-
-
-def _best_hidden(rng: random.Random) -> list[dict]:
-    """The routes' hidden cases with every code spelled by another gripper."""
-    model = random_model(rng)
-    return [_other_gripper(c, model) for c in _route_hidden(rng)]
-
-
 def _check_best(got, case) -> str | None:
-    a, b, table = case["from"], case["to"], case["table"]
-    model = _case_model(case)
+    table = case["table"]
     where = _route_case(case)
     if type(got) is not list or any(type(v) is not int for v in got):
         return (f"{where} you returned {shape_of(got)}; give the route as the list of "
                 "orientations visited")
-    best = best_route_of(table, a, b, model)
+    best = tuple(case["best"])
     if tuple(got) == best:
         return None
 
     def codes(r):
         return [table[u - 1][v - 1] for u, v in zip(r, r[1:])]
 
-    if tuple(got) in set(shortest_routes_of(table, a, b)):
-        mine, theirs = _codes_cost(codes(got), model), _codes_cost(codes(best), model)
+    cost = {tuple(r): c for r, c in zip(case["routes"], case["costs"])}
+    if tuple(got) in cost:
+        mine, theirs = cost[tuple(got)], cost[best]
         why = (f"it costs {mine:g}" if mine > theirs else
                f"it costs the same ({mine:g}); ties go to the smaller sequence")
         return (f"{where} you chose {_arrow_path(got)} ({' '.join(codes(got))}), but "
@@ -679,7 +473,7 @@ def _check_best(got, case) -> str | None:
 
 function_question(
     "rotation.best_route", "Best route", _check_best, _route_case,
-    visible=_best_visible,
+    visible=lambda: kept_visible("rotation.best_route"),
     hidden=_best_hidden,
     arguments=("table", "from", "to"),
     shows=_model_shows,
