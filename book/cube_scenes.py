@@ -267,8 +267,10 @@ class CubeScene:
 
     def html(self, scene_id: str, height: int = 480, loop: bool = True) -> str:
         """The scene as an embeddable ``<iframe srcdoc>`` (a self-contained page)."""
+        from somabot.viz.scene3d import with_labels_in_view
+
         self.vis.set_animation(self.anim, play=True, repetitions=1_000_000 if loop else 1)
-        return embed(self.vis.static_html(), scene_id, height)
+        return embed(with_labels_in_view(self.vis.static_html()), scene_id, height)
 
     def close(self) -> None:
         """Stop the meshcat server this scene started."""

@@ -3,7 +3,7 @@
 are laid out for the window's width (nothing wider than the screen but inside a box of
 its own that scrolls), and every matplotlib figure shows its text at 10 px or more on
 the screen, with no label over another label, a curve, an arrow, or a legend over
-the data.
+the data, and every label of a 3D scene inside its canvas.
 
 A figure's text size on screen is its smallest font size measured on the drawn figure
 (:mod:`somabot.viz.legibility` writes it, in px at the saved dpi, into the PNG) times
@@ -21,6 +21,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
@@ -62,6 +63,58 @@ _OVERFLOW_JS = """(() => {
             wide: wide.slice(0, 8)}; })()"""
 
 
+#: For each 3D scene (a meshcat page in an iframe): its canvas, and how far out the
+#: corners of its label plates (the textured meshes) project, in the canvas's own units
+#: (-1..1 is inside: three.js normalised device coordinates).
+_LABELS_JS = """Array.from(document.querySelectorAll('iframe')).map((f, k) => {
+    const w = f.contentWindow, v = w && w.viewer;
+    if (!v || !v.camera) return {k: k, ready: false};
+    const cam = v.camera, out = [];
+    v.scene.updateMatrixWorld(true); cam.updateMatrixWorld(true);
+    v.scene.traverse(o => {
+        if (!o.isMesh || !o.material || !o.material.map) return;
+        if (!o.geometry.boundingBox) o.geometry.computeBoundingBox();
+        const b = o.geometry.boundingBox;
+        let most = 0;
+        for (const x of [b.min.x, b.max.x]) for (const y of [b.min.y, b.max.y])
+            for (const z of [b.min.z, b.max.z]) {
+                const p = o.position.clone().set(x, y, z).applyMatrix4(o.matrixWorld)
+                    .project(cam);
+                most = Math.max(most, Math.abs(p.x), Math.abs(p.y));
+            }
+        let name = []; for (let q = o; q && q.name; q = q.parent) name.unshift(q.name);
+        out.push({label: name.slice(-2).join('/'), most: Math.round(most * 1000) / 1000});
+    });
+    const c = v.renderer.domElement;
+    return {k: k, ready: true, canvas: [c.clientWidth, c.clientHeight], labels: out};
+})"""
+
+
+def labels_outside(browser, wait: float = 15.0) -> list[str]:
+    """The 3D labels that end outside their canvas, read once the scenes have settled
+    (two reads a second apart agree, and at least 3 s after the page loaded: a scene
+    arrives in commands after its page, and fits its labels to the canvas then)."""
+    began, last = time.monotonic(), None
+    while True:
+        seen = browser.evaluate(_LABELS_JS)
+        settled = seen == last and all(f["ready"] for f in seen)
+        if (settled and time.monotonic() - began >= 3) or time.monotonic() - began > wait:
+            break
+        last = seen
+        time.sleep(1)
+    problems = []
+    for f in seen:
+        if not f["ready"]:
+            problems.append(f"3D scene {f['k']}: no meshcat viewer after {wait:g} s")
+            continue
+        for lab in f["labels"]:
+            if lab["most"] > 1.0:
+                problems.append(f"3D scene {f['k']} ({f['canvas'][0]}x{f['canvas'][1]} px): "
+                                f"label {lab['label']!r} reaches {lab['most']:.2f} of the "
+                                "half-width from the centre, outside its canvas")
+    return problems
+
+
 def png_of(src: str, server: str | None, html_dir: Path | None) -> bytes | None:
     """The bytes of an image: a data: URI decoded, or the built book's file."""
     if src.startswith("data:image/png;base64,"):
@@ -91,6 +144,7 @@ def look(browser, url: str, window: str, shots: Path, server=None, html_dir=None
     if lay["scroll"] > lay["layout"] + 1:
         problems.append(f"the page is {lay['scroll']} px wide in a {lay['layout']} px "
                         f"window: {lay['wide']}")
+    problems += labels_outside(browser)
     name = re.sub(r"[^\w.-]+", "_", urlsplit(url).path.strip("/")) or "index"
     # The 3D scenes stop being painted (their place on the page stays): a screenshot
     # then waits for no WebGL frame.
@@ -190,3 +244,27 @@ def test_a_figure_with_small_text_or_overlaps_fails(browser, tmp_path, shots):
     assert "'bad'" in text and "under 10 px" in text and "legend" in text, text
     assert "'shrunk'" in text, text
     assert "the page is" in text, text
+
+
+def test_a_3d_label_outside_its_canvas_fails(browser, tmp_path, shots):
+    """The check can fail: the codes gallery without the script that fits its labels to
+    the canvas, on a phone, has labels past the canvas's sides; with it, none."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "book"))
+    try:
+        import cube_scenes
+    finally:
+        sys.path.pop(0)
+    fitted = cube_scenes.codes_scene("codes")
+    assert "v.camera.zoom = 0.95 / most" in fitted
+    unfitted = fitted.replace("v.camera.zoom = 0.95 / most", "v.camera.zoom = 1")
+    for name, scene in (("fitted", fitted), ("unfitted", unfitted)):
+        (tmp_path / f"{name}.html").write_text(
+            '<!DOCTYPE html><html><head><meta name="viewport" content="width=device-width">'
+            f'</head><body style="margin:0">{scene}</body></html>', encoding="utf-8")
+    try:
+        bad = look(browser, (tmp_path / "unfitted.html").as_uri(), "phone", shots)
+        good = look(browser, (tmp_path / "fitted.html").as_uri(), "phone", shots)
+    finally:
+        browser.set_viewport(1280, 900)
+    assert any("outside its canvas" in p for p in bad), bad
+    assert not good, good

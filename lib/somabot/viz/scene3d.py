@@ -332,6 +332,50 @@ _CLOCK = """
 """
 
 
+#: Keeps every label of a scene inside its canvas: on load and on every resize the
+#: camera's zoom is set so that the label plates (the textured meshes) fit within 95 %
+#: of the view, never closer than the scene's own camera. A narrow canvas (a phone)
+#: sees a wide scene from further back instead of cutting its labels off at the sides.
+_LABELS_IN_VIEW = """
+<script>
+(function () {
+  function extent(v) {
+    var cam = v.camera, most = 0;
+    v.scene.updateMatrixWorld(true); cam.updateMatrixWorld(true);
+    v.scene.traverse(function (o) {
+      if (!o.isMesh || !o.material || !o.material.map) return;
+      if (!o.geometry.boundingBox) o.geometry.computeBoundingBox();
+      var b = o.geometry.boundingBox;
+      [b.min.x, b.max.x].forEach(function (x) { [b.min.y, b.max.y].forEach(function (y) {
+        [b.min.z, b.max.z].forEach(function (z) {
+          var p = o.position.clone().set(x, y, z).applyMatrix4(o.matrixWorld).project(cam);
+          most = Math.max(most, Math.abs(p.x), Math.abs(p.y));
+        }); }); });
+    });
+    return most;
+  }
+  function fit() {
+    var v = window.viewer; if (!v || !v.camera) return;
+    v.camera.zoom = 1; v.camera.updateProjectionMatrix();
+    var most = extent(v);
+    if (most > 0.95) { v.camera.zoom = 0.95 / most; v.camera.updateProjectionMatrix(); }
+  }
+  window.addEventListener("resize", function () { setTimeout(fit, 50); });
+  // the scene arrives in commands after the page loads: fit again once they have
+  var tries = 0, again = setInterval(function () {
+    fit(); if (++tries > 20) clearInterval(again);
+  }, 250);
+})();
+</script>
+"""
+
+
+def with_labels_in_view(page: str) -> str:
+    """A meshcat static page with :data:`_LABELS_IN_VIEW` before its end."""
+    end = page.rfind("</body>")
+    return page[:end] + _LABELS_IN_VIEW + page[end:] if end >= 0 else page + _LABELS_IN_VIEW
+
+
 def static_html(result, *, fps: int = 25, target=None, offset=None, speed: float = 1.0,
                 marks: dict | None = None) -> str:
     """A self-contained HTML page replaying the run (starts and stops a meshcat server),
@@ -353,7 +397,7 @@ def static_html(result, *, fps: int = 25, target=None, offset=None, speed: float
     clock = _CLOCK % {"speed": float(speed), "total": round(total, 3)}
     end = page.rfind("</body>")
     page = page[:end] + clock + page[end:] if end >= 0 else page + clock
-    return _marked(page)
+    return _marked(with_labels_in_view(page))
 
 
 def iframe(result, *, height: int = 420, fps: int = 25) -> str:
