@@ -15,6 +15,10 @@ from dataclasses import dataclass
 
 #: Height of the table top (mm).
 TABLE_TOP = 0.0
+#: The table top's extent (mm): X from behind the base to beyond the trays, Y to either
+#: side. A part placed past it falls to the floor; a scene that puts one there is refused.
+TABLE_X_MM = (-300.0, 800.0)
+TABLE_Y_MM = (-600.0, 600.0)
 
 # -- the parts and the gripper ---------------------------------------------------------
 

@@ -26,7 +26,7 @@ from pathlib import Path
 
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES, Cell, Shape, identify_piece
 from somabot.errors import FigureError, InputError, PlanError
-from somabot.files import read_user_text
+from somabot.files import is_stdin, read_user_text
 
 #: Volume of every Soma figure (3 + 6 x 4 cells).
 SOMA_VOLUME = 27
@@ -90,6 +90,11 @@ class Plan:
         return sorted(self.parts) == sorted(PIECE_LETTERS) and all(
             identify_piece(cells) == p for p, cells in self.parts.items())
 
+
+
+#: The longest figure or plan file read (bytes): 64 kB is thousands of cells, far past
+#: any figure the planner can assemble (a longer file took half a minute to refuse).
+MAX_FIGURE_BYTES = 1 << 16
 
 def _is_label(ch: str) -> bool:
     return ch.isascii() and ch.isalnum()
@@ -328,12 +333,13 @@ def load_figure(spec: str | Path, *, connected_labels: bool = True) -> Figure:
     """A figure from a file path (if it exists) or a built-in name (``connected_labels``
     as in :func:`parse_figure`)."""
     path = Path(spec)
-    if path.is_file():
+    if path.exists() or is_stdin(spec):  # a directory or a device: read_user_text says so
         try:
-            text = read_user_text(path, "figure file")
+            text = read_user_text(path, "figure file", limit=MAX_FIGURE_BYTES)
         except InputError as exc:
             raise FigureError(str(exc)) from None
-        return parse_figure(text, path.stem, connected_labels=connected_labels)
+        return parse_figure(text, "stdin" if is_stdin(spec) else path.stem,
+                            connected_labels=connected_labels)
     if path.suffix == ".txt" or "/" in str(spec):
         raise FigureError(f"{spec}: no such file")
     return builtin_figure(str(spec))
@@ -344,10 +350,10 @@ def load_plan(spec: str | Path) -> Plan:
     says so); a missing file is reported as a missing plan file, without offering the
     built-in figures, which are not plans."""
     path = Path(spec)
-    if not path.is_file() and str(spec) in figure_names():
+    if not path.exists() and str(spec) in figure_names():
         raise PlanError(f"{spec}: a built-in figure is a bare figure ('#' cells), not a plan; "
                         f"'somabot solve {spec}' prints a plan of it to save in a file")
-    if not path.is_file():
+    if not path.exists() and not is_stdin(spec):
         raise FigureError(f"{spec}: no such plan file (a plan is a figure file whose cells are "
                           "labelled by part, e.g. the output of 'somabot solve FIGURE')")
     return as_plan(load_figure(spec))

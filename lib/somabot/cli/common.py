@@ -8,6 +8,19 @@ import sys
 from typing import Any
 
 
+def seed(text: str) -> int:
+    """An argparse type: a random seed, a whole number in 0..2**63-1 (checked before any
+    work is done)."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if not 0 <= n < 2**63:
+        raise argparse.ArgumentTypeError(
+            f"the seed must be a whole number in 0..2**63-1, got {text!r}")
+    return n
+
+
 def add_json_flag(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON document on stdout")
 
@@ -45,6 +58,9 @@ def check_output(path: str, marker: str, *, force: bool = False) -> None:
     p = Path(path)
     if p.is_dir():
         raise InputError(f"{path} is a directory; give a file name")
+    if p.exists() and not p.is_file():
+        raise InputError(f"{path} is not a regular file (a device or a pipe); give a file "
+                         "name")
     folder = p.parent
     if not folder.is_dir():
         raise InputError(f"{path}: the folder {folder} does not exist; create it first or "
@@ -52,7 +68,8 @@ def check_output(path: str, marker: str, *, force: bool = False) -> None:
     if not os.access(folder, os.W_OK):
         raise InputError(f"{path}: the folder {folder} is not writable")
     if p.exists() and not force:
-        head = p.read_text(encoding="utf-8", errors="replace")[:4096]
+        with open(p, "rb") as f:
+            head = f.read(4096).decode("utf-8", errors="replace")
         if marker not in head:
             raise InputError(f"{path} exists and was not written by somabot; "
                              "choose another name or pass --force to replace it")
@@ -60,8 +77,9 @@ def check_output(path: str, marker: str, *, force: bool = False) -> None:
 
 def write_output(path: str, text: str, marker: str, *, force: bool = False) -> None:
     """Write ``text`` to ``path`` without silently destroying a user's file: an existing
-    file is replaced only if somabot wrote it (it contains ``marker``) or ``force``."""
-    from pathlib import Path
+    file is replaced only if somabot wrote it (it contains ``marker``) or ``force``; the
+    file is whole or as it was (:func:`somabot.files.write_atomic`)."""
+    from somabot.files import write_atomic
 
     check_output(path, marker, force=force)
-    Path(path).write_text(text, encoding="utf-8")
+    write_atomic(path, text)

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from somabot.assembly.grasp import DEFAULT_SPREAD_MM, DEFAULT_UNIT_MM
-from somabot.cli.common import add_json_flag, check_output, emit, write_output
+from somabot.cli.common import add_json_flag, check_output, emit, seed, write_output
 from somabot.errors import InputError
 
 #: Exit code when the simulation ran but the assembly failed its check.
@@ -50,7 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("simulate", help="plan a figure, run the program in MuJoCo, check it")
     p.add_argument("figure", metavar="FIGURE", help="a built-in figure name (cube, ...) or a file")
-    p.add_argument("--seed", type=int, default=None,
+    p.add_argument("--seed", type=seed, default=None,
                    help="perturb the start poses (+-2 mm, +-3 deg) at random with this seed")
     add_json_flag(p)
     p.set_defaults(func=cmd_simulate)

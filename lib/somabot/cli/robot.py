@@ -5,8 +5,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from somabot.cli.common import add_json_flag, check_output, emit, write_output
+from somabot.cli.common import (
+    add_json_flag,
+    check_output,
+    emit,
+    emit_refusal,
+    seed,
+    write_output,
+)
 from somabot.errors import InputError
+from somabot.files import is_stdin
 
 PROGRAMS = Path(__file__).resolve().parent.parent / "data" / "programs"
 
@@ -16,7 +24,7 @@ EXIT_FAILED = 1
 
 def _program_path(name: str) -> Path:
     path = Path(name)
-    if path.exists():
+    if path.exists() or is_stdin(name):
         return path
     builtin = PROGRAMS / f"{name}.prog"
     if builtin.exists():
@@ -50,11 +58,15 @@ def _run(args: argparse.Namespace) -> int:
         check_output(args.html, REPLAY_MARKER, force=args.force)
     result = execute(program, scene, seed=args.seed, perturb=_perturbation(args))
     data = {"program": str(path), "scene": str(args.scene)} | result.to_dict()
+    unwritten = None
     if args.html:
         from somabot.viz.scene3d import REPLAY_MARKER, static_html
 
-        write_output(args.html, static_html(result), REPLAY_MARKER, force=args.force)
-        data["html"] = args.html
+        try:
+            write_output(args.html, static_html(result), REPLAY_MARKER, force=args.force)
+            data["html"] = args.html
+        except InputError as exc:  # a full disk: the run's results are still printed
+            unwritten = str(exc)
     lines = [f"program {path} on scene {args.scene}: {'ok' if result.ok else 'FAILED'}"]
     for name, p in result.final.items():
         x, y, z = p.position
@@ -70,6 +82,8 @@ def _run(args: argparse.Namespace) -> int:
         f"  simulated {result.sim_seconds:.2f} s in {result.wall_seconds:.2f} s wall "
         f"(real-time factor {result.real_time_factor:.0f})"
     )
+    if unwritten:
+        return emit_refusal(args, data, "\n".join(lines), unwritten)
     if args.html:
         lines.append(f"  3D replay written to {args.html} (a self-contained page: open it in "
                      "a browser)")
@@ -95,7 +109,7 @@ def _rotate(args: argparse.Namespace) -> int:
 
 
 def _add_perturb(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=int, default=None, help="random seed of --perturb")
+    p.add_argument("--seed", type=seed, default=None, help="random seed of --perturb")
     p.add_argument(
         "--perturb", nargs=2, type=float, metavar=("MM", "DEG"), default=None,
         help="disturb the parts' initial poses by up to MM along X/Y and DEG of turn",

@@ -25,10 +25,14 @@ from somabot.rotation.orientations import parse_number
 from somabot.rotation.table1 import code as table_code
 from somabot.rotation.table1 import table
 
+#: The largest cost of one term: a route of any length sums to a finite number.
+MAX_COST = 1e9
+
 
 @dataclass(frozen=True)
 class CostModel:
-    """Cost of a route: per step, per horizontal pick or place, per quarter turn."""
+    """Cost of a route: per step, per horizontal pick or place, per quarter turn (each
+    at most :data:`MAX_COST`, so that a route's sum stays finite and comparable)."""
 
     step: float = 1.0
     horizontal_grasp: float = 2.0
@@ -40,8 +44,9 @@ class CostModel:
             value = getattr(self, name)
             # nan compares false with everything, so `value < 0` alone lets it through.
             if (isinstance(value, bool) or not isinstance(value, (int, float))
-                    or not math.isfinite(value) or value < 0):
-                raise InputError(f"cost {name} must be a finite number >= 0, got {value!r}")
+                    or not math.isfinite(value) or not 0 <= value <= MAX_COST):
+                raise InputError(f"cost {name} must be a finite number in 0..{MAX_COST:g}, "
+                                 f"got {value!r}")
 
     def code_cost(self, code: str) -> float:
         m = code_manipulation(code)

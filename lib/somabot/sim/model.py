@@ -87,6 +87,16 @@ SLEEP = True
 SLEEP_TOLERANCE = 1e-5
 
 
+
+def _table_pos() -> str:
+    (x0, x1), (y0, y1) = workcell.TABLE_X_MM, workcell.TABLE_Y_MM
+    return f"{(x0 + x1) / 2000:g} {(y0 + y1) / 2000:g} {workcell.TABLE_TOP / 1000 - 0.02:g}"
+
+
+def _table_size() -> str:
+    (x0, x1), (y0, y1) = workcell.TABLE_X_MM, workcell.TABLE_Y_MM
+    return f"{(x1 - x0) / 2000:g} {(y1 - y0) / 2000:g} 0.02"
+
 def _f(*values: float) -> str:
     return " ".join(f"{v:.6g}" for v in values)
 
@@ -252,7 +262,7 @@ def mjcf(scene: Scene | None = None, *, timestep: float = TIMESTEP, sleep: bool 
     <camera name="overview" pos="0.8 -0.7 0.55" xyaxes="0.759 0.651 0 -0.259 0.302 0.917"/>
     <camera name="interim" pos="{workcell.INTERIM_X / 1000 + 0.12:g} -0.16 0.15"
             xyaxes="0.8 0.6 0 -0.268 0.358 0.894"/>
-    <geom name="table" class="fixture" pos="0.25 0 -0.02" size="0.55 0.6 0.02"
+    <geom name="table" class="fixture" pos="{_table_pos()}" size="{_table_size()}"
           rgba="0.8 0.8 0.78 1"/>
     <geom name="foot" class="visual" type="cylinder" pos="0 0 0.015" size="0.1 0.015"
           rgba="0.3 0.3 0.3 1"/>

@@ -55,6 +55,10 @@ def fast_mode() -> bool:
     return bool(os.environ.get("NBGRADER_EXECUTION") or os.environ.get("SOMABOT_FAST"))
 
 
+#: The largest shift of a perturbation (mm): a part moved further has left its tray.
+MAX_PERTURB_MM = 50.0
+
+
 @dataclass(frozen=True)
 class Perturbation:
     """Random error of the parts' initial poses: a shift of up to ``position_mm`` along X
@@ -63,6 +67,15 @@ class Perturbation:
 
     position_mm: float = 2.0
     angle_deg: float = 3.0
+
+    def __post_init__(self) -> None:
+        for what, value, most in (("shift", self.position_mm, MAX_PERTURB_MM),
+                                  ("turn", self.angle_deg, 180.0)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value)
+                    and 0 <= value <= most):
+                unit = "mm" if what == "shift" else "deg"
+                raise InputError(f"the perturbation's {what} must be a number in "
+                                 f"0..{most:g} {unit}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -194,6 +207,9 @@ def _quat_of_matrix(m: np.ndarray) -> tuple[float, float, float, float]:
 def perturb_scene(scene: Scene, perturbation: Perturbation, seed: int | None) -> Scene:
     """The scene with each part's pose disturbed at random (reproducible by ``seed``).
     A tilted part is lifted so that it does not sink into its support."""
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)
+                             or not 0 <= seed < 2**63):
+        raise InputError(f"the seed must be a whole number in 0..2**63-1, got {seed!r}")
     rng = np.random.default_rng(seed)
     parts = []
     for p in scene.parts:

@@ -50,7 +50,7 @@ import numpy as np
 
 from somabot import workcell
 from somabot.errors import InputError
-from somabot.files import read_user_text
+from somabot.files import is_stdin, read_user_text
 from somabot.rotation.orientations import orientation, parse_number, quaternion
 
 DATA = Path(__file__).resolve().parent.parent / "data" / "scenes"
@@ -295,16 +295,30 @@ def part_from_dict(d: dict, index: int = 0) -> Part:
     return Part(name, position, quat, cells, marked, **options)
 
 
+#: How high above the table a part may start (mm): far above the arm's reach.
+MAX_HEIGHT_MM = 1000.0
+
+
 def check(scene: Scene) -> Scene:
-    """Raise :class:`InputError` if parts share a name, sink into the table or overlap."""
+    """Raise :class:`InputError` if parts share a name, are off the table or far above
+    it, sink into it or overlap."""
     names = [p.name for p in scene.parts]
     for n in names:
         if names.count(n) > 1:
             raise InputError(f"two parts are named {n!r}")
     half = scene.cell_size / 2
     boxes = []
+    (x0, x1), (y0, y1) = workcell.TABLE_X_MM, workcell.TABLE_Y_MM
     for p in scene.parts:
         centres = p.cell_centres(scene.unit)
+        x, y, z = centres.mean(axis=0)
+        if not (x0 <= x <= x1 and y0 <= y <= y1):
+            raise InputError(
+                f"part {p.name!r} is at x = {x:.1f}, y = {y:.1f} mm, off the table (x in "
+                f"{x0:g}..{x1:g}, y in {y0:g}..{y1:g} mm)")
+        if z > workcell.TABLE_TOP + MAX_HEIGHT_MM:
+            raise InputError(f"part {p.name!r} is at z = {z:.1f} mm, more than "
+                             f"{MAX_HEIGHT_MM:g} mm above the table")
         # Lowest point of the part: each cell's lowest corner.
         corners = np.abs(p.rotation).sum(axis=1) * half  # half-extent of a rotated cell
         low = float(np.min(centres[:, 2]) - corners[2])
@@ -361,7 +375,7 @@ def load(name_or_path: str | Path) -> Scene:
     path = Path(name_or_path)
     if not path.exists() and (DATA / f"{name_or_path}.json").exists():
         path = DATA / f"{name_or_path}.json"
-    if not path.exists():
+    if not path.exists() and not is_stdin(name_or_path):
         raise InputError(
             f"no scene file {str(name_or_path)!r} (built-in scenes: {', '.join(builtin_names())})"
         )
@@ -369,5 +383,5 @@ def load(name_or_path: str | Path) -> Scene:
         data = json.loads(read_user_text(path, "scene"))
     except json.JSONDecodeError as exc:
         raise InputError(f"{path}: not valid JSON: {exc.msg} at line {exc.lineno}") from None
-    return from_dict(data, source=str(path))
+    return from_dict(data, source="standard input" if is_stdin(path) else str(path))
 
