@@ -50,6 +50,8 @@ def refused(capsys, *argv: str) -> str:
     (("run", "ab", "--perturb", "1", "1", "--seed", "-1"), "seed must be a whole number"),
     (("simulate", "cube", "--seed", "-1"), "seed must be a whole number"),
     (("route", "1", "17", "--cost-quarter-turn", "1e308"), "cost quarter_turn must be"),
+    (("solve", "eiffel", "--all"), "figure 'eiffel' has no solution"),
+    (("run", "/dev/null"), "the program has no commands"),
 ])
 def test_bad_input_is_one_line_and_exit_2(capsys, argv, said):
     assert said in refused(capsys, *argv)

@@ -82,6 +82,11 @@ def cmd_figures(args: argparse.Namespace) -> int:
     return emit(args, {"figures": rows}, text)
 
 
+def _count(n: int, one: str, many: str | None = None) -> str:
+    """``"1 solution"``, ``"2 solutions"``."""
+    return f"{n} {one if n == 1 else many or one + 's'}"
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
     figure = load_figure(args.figure)
     if args.count:
@@ -90,16 +95,20 @@ def cmd_solve(args: argparse.Namespace) -> int:
         n, u = problem.count()
         seconds = time.perf_counter() - t0
         data = {"figure": figure.name, "solutions": n, "unique": u, "seconds": seconds}
-        text = (f"{figure.name}: {n} solutions, {u} up to rotation and reflection "
-                f"({len(problem.symmetries)} symmetries; {seconds:.3f} s)")
+        text = (f"{figure.name}: {_count(n, 'solution')}, {u} up to rotation and "
+                f"reflection ({_count(len(problem.symmetries), 'symmetry', 'symmetries')}; "
+                f"{seconds:.3f} s)")
         return emit(args, data, text)
     if args.all or args.unique:
         problem = SomaProblem(figure)
         sols = problem.unique_solutions() if args.unique else problem.all_solutions()
         texts = [format_plan(Plan(figure.name, {p: s[p] for p in PIECE_LETTERS})) for s in sols]
         kind = "up to rotation and reflection" if args.unique else "in all"
-        text = "\n".join([f"; {figure.name}: {len(texts)} solutions {kind}"]
+        text = "\n".join([f"; {figure.name}: {_count(len(texts), 'solution')} {kind}"]
                           + [f"; solution {k}\n{t}" for k, t in enumerate(texts, start=1)])
+        if not texts:  # a "no" ends as it does without --all
+            return emit_refusal(args, {"figure": figure.name, "plans": texts}, text,
+                                f"figure {figure.name!r} has no solution")
         return emit(args, {"figure": figure.name, "plans": texts}, text)
     solution = SomaProblem(figure).first()
     if solution is None:

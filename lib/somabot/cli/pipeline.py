@@ -142,6 +142,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     if args.program and args.scene and Path(args.program).resolve() == Path(args.scene).resolve():
         raise InputError("--program and --scene name the same file; give two names")
+    if (args.program or args.scene) and not _is_workcell(args):
+        raise InputError("the robot program and its scene are for the workcell's 20 mm cubes "
+                         "and 75 mm gripper; leave --unit and --spread at their defaults")
     if args.program:
         check_output(args.program, PROGRAM_MARKER, force=args.force)
     if args.scene:
@@ -149,9 +152,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
     ap = _plan(args)
     data = ap.to_dict()
     program = write_program(ap).text if _is_workcell(args) else None
-    if (args.program or args.scene) and program is None:
-        raise InputError("the robot program and its scene are for the workcell's 20 mm cubes "
-                         "and 75 mm gripper; leave --unit and --spread at their defaults")
     if args.program:
         write_output(args.program, program, PROGRAM_MARKER, force=args.force)
     if args.scene:

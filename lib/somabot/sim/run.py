@@ -29,7 +29,7 @@ import mujoco
 import numpy as np
 
 from somabot import workcell
-from somabot.errors import InputError, SimulationError
+from somabot.errors import InputError, ProgramError, SimulationError
 from somabot.robot import kinematics
 from somabot.robot.language import Close, Open, Program
 from somabot.robot.trajectory import Trajectory, trajectory_of
@@ -456,6 +456,10 @@ def execute(
     run, :class:`SimulationError` if the physics diverges."""
     if not isinstance(scene, Scene):
         raise InputError(f"execute() needs a Scene, got {type(scene).__name__}")
+    if not program.statements:  # nothing would move: a wrong file, or not written yet
+        where = f"{program.source}: " if program.source else ""
+        raise ProgramError(f"{where}the program has no commands (MOVE, MOVEL, OPEN, CLOSE "
+                           "or DELAY); nothing would run")
     check(scene)
     if perturb is not None:
         scene = perturb_scene(scene, perturb, seed)
