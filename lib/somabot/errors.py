@@ -22,6 +22,16 @@ class PlanError(InputError):
     """An assembly plan is inconsistent (overlaps, gaps, a label reused in separate places)."""
 
 
+class NoBuildablePlan(PlanError):
+    """A figure none of whose solutions the robot can build; ``counts`` says how many
+    solutions there are of each kind (the answer a "no" still prints)."""
+
+    def __init__(self, message: str, figure: str = "", counts: dict | None = None) -> None:
+        super().__init__(message)
+        self.figure = figure
+        self.counts = dict(counts or {})
+
+
 class ProgramError(InputError):
     """A robot-language program has a syntax error or uses an undefined position."""
 

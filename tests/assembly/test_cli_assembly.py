@@ -147,8 +147,6 @@ def test_figures_list(capsys):
     (["order", "cube"], "a bare figure"),
     (["grasp", "PLANS/fig6b_interlocked.txt"], "not assemblable top-down"),
     (["grasp", "PLANS/fig6a_acyclic.txt", "--spread", "-3"], "must be positive"),
-    (["plan", "eiffel"], "no robot-assemblable plan"),
-    (["plan", "cube", "--unit", "25.4"], "none of its 11520 solutions can be built"),
 ])
 def test_errors_are_one_clear_line(capsys, plans_dir, argv, message):
     argv = [a.replace("PLANS", str(plans_dir)) for a in argv]

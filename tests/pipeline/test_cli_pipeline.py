@@ -34,15 +34,30 @@ def test_plan_never_overwrites_a_users_file(capsys, tmp_path):
     assert code == 2 and "not written by somabot" in err and mine.read_text() == "my notes"
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["plan", "eiffel"], "no robot-assemblable plan"),
-    (["plan", "cube", "--unit", "25.4"], "none of its 11520 solutions can be built"),
-    (["plan", "nosuch"], "unknown figure 'nosuch'"),
-    (["simulate", "dog"], "cannot be reached from any tray pose"),
+def test_errors(capsys):
+    code, out, err = run(capsys, "plan", "nosuch")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "unknown figure" in err
+
+
+@pytest.mark.parametrize("argv, message, counts", [
+    (["plan", "eiffel"], "no robot-assemblable plan", (0, 0, 0)),
+    (["plan", "cube", "--unit", "25.4"], "none of its 11520 solutions can be built",
+     (11520, 0, 0)),
+    (["simulate", "dog"], "cannot be reached from any tray pose", None),
+    (["plan", "arch"], "some part would tip over its supports", (8, 2, 0)),
 ])
-def test_errors(capsys, argv, message):
+def test_a_no_still_prints_its_answer(capsys, argv, message, counts):
+    """A figure the robot cannot build: its counts on stdout (plan and program null in
+    JSON), the reason as one line on stderr, exit 2."""
     code, out, err = run(capsys, *argv)
-    assert code == 2 and out == "" and err.count("\n") == 1 and message in err
+    assert code == 2 and err.count("\n") == 1 and message in err
+    assert "no plan" in out
+    code, out, err = run(capsys, *argv, "--json")
+    data = json.loads(out)
+    assert code == 2 and data["plan"] is None and data["program"] is None
+    c = data["counts"]
+    if counts is not None:
+        assert (c["solutions"], c["assemblable_solutions"], c["buildable_solutions"]) == counts
 
 
 @pytest.mark.slow

@@ -20,8 +20,15 @@ import time
 from pathlib import Path
 
 from somabot.assembly.grasp import DEFAULT_SPREAD_MM, DEFAULT_UNIT_MM
-from somabot.cli.common import add_json_flag, check_output, emit, seed, write_output
-from somabot.errors import InputError
+from somabot.cli.common import (
+    add_json_flag,
+    check_output,
+    emit,
+    emit_refusal,
+    seed,
+    write_output,
+)
+from somabot.errors import InputError, NoBuildablePlan
 
 #: Exit code when the simulation ran but the assembly failed its check.
 EXIT_FAILED = 1
@@ -133,6 +140,17 @@ def _plan(args: argparse.Namespace):
     return _assembly_plan(args.figure, args.unit, args.spread)
 
 
+def _no_plan(args: argparse.Namespace, exc) -> int:
+    """A figure the robot cannot build: its counts printed as the answer, then the
+    reason on stderr (exit 2), as every "no" ends."""
+    c = exc.counts
+    data = {"figure": exc.figure, "plan": None, "program": None, "counts": c}
+    text = (f"{exc.figure}: {c.get('solutions', 0)} solutions, "
+            f"{c.get('assemblable_solutions', 0)} stackable top-down with grasps, "
+            f"{c.get('buildable_solutions', 0)} buildable: no plan")
+    return emit_refusal(args, data, text, str(exc))
+
+
 def _is_workcell(args) -> bool:
     return (args.unit, args.spread) == (DEFAULT_UNIT_MM, DEFAULT_SPREAD_MM)
 
@@ -149,7 +167,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
         check_output(args.program, PROGRAM_MARKER, force=args.force)
     if args.scene:
         check_output(args.scene, SCENE_MARKER, force=args.force)
-    ap = _plan(args)
+    try:
+        ap = _plan(args)
+    except NoBuildablePlan as exc:
+        return _no_plan(args, exc)
     data = ap.to_dict()
     program = write_program(ap).text if _is_workcell(args) else None
     if args.program:
@@ -226,7 +247,10 @@ def _summary_lines(data: dict) -> list[str]:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    run, _ = _simulate(args, args.figure, args.seed)
+    try:
+        run, _ = _simulate(args, args.figure, args.seed)
+    except NoBuildablePlan as exc:
+        return _no_plan(args, exc)
     data = run.to_dict()
     emit(args, data, "\n".join(_summary_lines(data)))
     return 0 if data["success"] else EXIT_FAILED
@@ -237,7 +261,10 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     # Refuse a destination we cannot or may not write before spending minutes on the run.
     check_output(args.out, GENERATOR, force=args.force)
-    run, planned = _simulate(args, args.figure)
+    try:
+        run, planned = _simulate(args, args.figure)
+    except NoBuildablePlan as exc:
+        return _no_plan(args, exc)
     _progress("writing the report (3D replay, pictures, program) ...")
     page = report_html(run, replay=not args.no_replay)
     write_output(args.out, page, GENERATOR, force=args.force)

@@ -36,7 +36,7 @@ from somabot.assembly.figures import Figure, Plan, labelled_parts, soma_plan_fau
 from somabot.assembly.grasp import candidate_runs, max_run_length, scan_plan
 from somabot.assembly.order import hanging_parts, on_top_of_graph, terminal_vertex_sequence
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES
-from somabot.errors import PlanError
+from somabot.errors import NoBuildablePlan, PlanError
 from somabot.pipeline import workspace
 from somabot.pipeline.reorient import (
     SPREAD_MM,
@@ -307,7 +307,8 @@ def plan_assembly(figure: Figure, cost: CostModel = DEFAULT_COST, *,
                    f"and in {tally[TIPS]} some part would tip over its supports")
         # The unit and spread decide graspability only: name them where they matter.
         gripper = "" if solutions == 0 else f" (unit {unit:g} mm, gripper spread {spread:g} mm)"
-        raise PlanError(f"figure {figure.name!r} has no robot-assemblable plan: {why}{gripper}")
+        raise NoBuildablePlan(f"figure {figure.name!r} has no robot-assemblable plan: "
+                              f"{why}{gripper}", figure.name, counts)
     # "First" is the plain search's order: the first buildable solution that needs no
     # last turn (a motion with less margin: a part hanging from its grip in a pose that
     # cannot stand alone), else the first buildable one.
