@@ -6,14 +6,26 @@ fixture is made once: the book's build (``tests/book``), the hub's course enviro
 (``tests/hub``) and the autograde runs of every assignment (the courseware files that
 use ``graded``). Every other file is a group of its own, so its module fixtures are
 made once too. The big groups are queued first, so the short files fill in beside them.
+
+The fast lane, ``python -m pytest -n 2 -m "not slow"``, leaves out the long physics runs
+(marked ``slow`` where they are) and every file of :data:`SLOW_FILES` (a hub, a book
+build, nbgrader runs of a class, the mutation test): the library, the CLI and the
+grader's unit tests. Hypothesis runs its ``ci`` profile unless ``HYPOTHESIS_PROFILE``
+names another: derandomized (the same examples on every machine and run) and without
+a per-example deadline (a shared machine's load is not a failure).
 """
 
 import os
 
 import pytest
+from hypothesis import settings
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
+settings.register_profile("explore", deadline=None, max_examples=500)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 #: Files that share a session fixture, by group, in the order they are queued.
 _SHARED = {
@@ -22,6 +34,13 @@ _SHARED = {
                     ("cheats", "class_autograde", "export", "nbgrader", "variants")),
     "book": ("tests/book/",),
 }
+
+
+#: Files the fast lane leaves out whole (besides the shared groups above): each runs a
+#: class, a browser, every notebook or hundreds of sandboxes.
+SLOW_FILES = tuple(f"tests/courseware/test_{name}.py" for name in (
+    "mutation", "notebooks_execute", "run_all", "lab_browser", "exchange",
+    "cluster_security", "similarity", "beyond_tables", "sandbox_attacks", "built_code"))
 
 
 def _group(path: str) -> str:
@@ -34,6 +53,9 @@ def _group(path: str) -> str:
 def pytest_collection_modifyitems(config, items):
     rank = {group: k for k, group in enumerate(_SHARED)}
     for item in items:
-        item.add_marker(pytest.mark.xdist_group(_group(item.nodeid.split("::")[0])))
+        path = item.nodeid.split("::")[0]
+        item.add_marker(pytest.mark.xdist_group(_group(path)))
+        if _group(path) in _SHARED or path.startswith(SLOW_FILES):
+            item.add_marker(pytest.mark.slow)
     # a stable sort: the shared groups first, in their order; the rest as collected
     items.sort(key=lambda item: rank.get(_group(item.nodeid.split("::")[0]), len(rank)))
