@@ -236,6 +236,11 @@ def self_check(m: Mutant) -> tuple[bool, str]:
         os.close(read_end)
         try:
             resource.setrlimit(resource.RLIMIT_AS, (SELF_CHECK_MEMORY, SELF_CHECK_MEMORY))
+            # The alarm below is raised only between bytecodes; a mutant stuck inside one
+            # C call (a huge power, a sort of a huge list) ignores it, so the kernel's
+            # CPU limit ends the child a little later whatever it does.
+            resource.setrlimit(resource.RLIMIT_CPU, (SELF_CHECK_SECONDS + 2,
+                                                     SELF_CHECK_SECONDS + 4))
             signal.signal(signal.SIGPROF, lambda *_: (_ for _ in ()).throw(_Slow()))
             signal.setitimer(signal.ITIMER_PROF, SELF_CHECK_SECONDS)
             try:
