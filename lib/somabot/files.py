@@ -70,6 +70,12 @@ def read_user_text(path: str | Path, what: str = "file", *,
         ) from None
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_atomic(path: str | Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary file in the same folder, renamed
     over ``path`` when whole; :class:`InputError` naming ``path`` if it cannot be
@@ -81,8 +87,8 @@ def write_atomic(path: str | Path, text: str) -> None:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
-        with contextlib.suppress(OSError):  # keep an existing file's permissions
-            os.chmod(tmp, p.stat().st_mode & 0o7777 if p.exists() else 0o644)
+        with contextlib.suppress(OSError):  # an existing file's permissions, else umask's
+            os.chmod(tmp, p.stat().st_mode & 0o7777 if p.exists() else 0o666 & ~_umask())
         os.replace(tmp, p)
     except OSError as exc:
         with contextlib.suppress(OSError):

@@ -97,6 +97,8 @@ def labels_outside(browser, wait: float = 15.0) -> list[str]:
     began, last = time.monotonic(), None
     while True:
         seen = browser.evaluate(_LABELS_JS)
+        if not seen:  # no 3D scene on the page
+            return []
         settled = seen == last and all(f["ready"] for f in seen)
         if (settled and time.monotonic() - began >= 3) or time.monotonic() - began > wait:
             break
