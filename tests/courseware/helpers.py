@@ -194,3 +194,19 @@ def sandbox_fixture(**limits):
             yield box
 
     return sandbox
+
+
+def recording_sandbox(*args, **kwargs):
+    """The real grading sandbox, keeping in ``.requests`` every request it was given."""
+    from somabot.grading.sandbox import Sandbox
+
+    class RecordingSandbox(Sandbox):
+        def __init__(self) -> None:
+            super().__init__(*args, **kwargs)
+            self.requests: list[dict] = []
+
+        def run(self, request, uses):
+            self.requests.append(request)
+            return super().run(request, uses)
+
+    return RecordingSandbox()

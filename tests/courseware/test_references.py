@@ -11,12 +11,12 @@ import subprocess
 import sys
 
 import pytest
-from helpers import REPO
+from helpers import REPO, recording_sandbox
 
 from somabot.grading.core import question
 from somabot.grading.referee import Referee
 from somabot.grading.rotation_references import VISIBLE_PATH, visible_cases
-from somabot.grading.sandbox import Limits, Sandbox, problem
+from somabot.grading.sandbox import Limits, problem
 
 QUESTIONS = ("rotation.table1", "rotation.shortest_routes", "rotation.best_route")
 EXPECTED_KEYS = {"expected", "routes", "costs", "best"}
@@ -54,18 +54,6 @@ def test_the_self_check_does_not_load_the_references():
     assert out.stdout.strip() == "False", out
 
 
-class RecordingSandbox(Sandbox):
-    """The real sandbox, keeping the requests it was given."""
-
-    def __init__(self, *args, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        self.requests: list[dict] = []
-
-    def run(self, request, uses):
-        self.requests.append(request)
-        return super().run(request, uses)
-
-
 #: An answer that looks for its case's expected routes in its callers' frames.
 FRAME_THIEF = '''
 def shortest_routes(table, start, end):
@@ -96,7 +84,7 @@ def test_the_sandbox_is_sent_the_arguments_only():
         return set()
 
     cells = [{"label": "answer cell 'shortest_routes'", "source": FRAME_THIEF}]
-    with RecordingSandbox(Limits(wall_seconds=30, cpu_seconds=20)) as box:
+    with recording_sandbox(Limits(wall_seconds=30, cpu_seconds=20)) as box:
         graded = Referee(box, seed="thief").grade("rotation.shortest_routes",
                                                   "shortest_routes", cells)
     assert graded.verdict.score == 0, graded.verdict

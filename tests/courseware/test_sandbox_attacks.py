@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy
 import pytest
+from helpers import recording_sandbox
 
 from somabot.grading.nbgrader_referee import cell_outputs
 from somabot.grading.plain import MAX_REPORT
@@ -572,24 +573,12 @@ def test_a_judge_that_fails_on_the_data_gives_zero_with_the_reason(referee_box):
 
 # --- a cell that never ends costs its time once per notebook --------------------------
 
-class RecordingSandbox(Sandbox):
-    """The real sandbox, keeping the requests it was given."""
-
-    def __init__(self, *args, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        self.requests: list[dict] = []
-
-    def run(self, request, uses):
-        self.requests.append(request)
-        return super().run(request, uses)
-
-
 def test_a_cell_that_never_ends_is_run_once_per_notebook():
     cells = _unit1_cells()
     k = next(i for i, c in enumerate(cells) if "def joints_for" in c["source"])
     slow = dict(cells[k], source="while True:\n    pass\n" + cells[k]["source"])
     cells[k] = slow
-    with RecordingSandbox(Limits(wall_seconds=30, cell_seconds=2, call_seconds=5)) as box:
+    with recording_sandbox(Limits(wall_seconds=30, cell_seconds=2, call_seconds=5)) as box:
         referee = Referee(box, seed="slow")
         forward, inverse, program = [referee.grade(q, n, cells) for q, n in QUESTIONS]
         ran = [[c["label"] for c in r["cells"]] for r in box.requests]
@@ -610,7 +599,7 @@ def test_a_cell_that_outlives_its_alarm_is_run_once_per_notebook():
         "import signal\nsignal.signal(signal.SIGALRM, signal.SIG_IGN)\nwhile True:\n"
         "    pass\n")}
     cells.insert(k, stubborn)
-    with RecordingSandbox(Limits(wall_seconds=20, cpu_seconds=4, cell_seconds=2,
+    with recording_sandbox(Limits(wall_seconds=20, cpu_seconds=4, cell_seconds=2,
                                  call_seconds=5)) as box:
         referee = Referee(box, seed="stubborn")
         forward, inverse, program = [referee.grade(q, n, cells) for q, n in QUESTIONS]
