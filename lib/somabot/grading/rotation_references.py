@@ -72,10 +72,18 @@ def best_route_of(table: list[list[str]], a: int, b: int,
                   model: GripperModel = PAPER_MODEL) -> tuple[int, ...]:
     """The cheapest fewest-step route (ties: the smaller sequence), the reference; the
     table's codes are ``model``'s."""
-    def cost(r):
-        return codes_cost([table[u - 1][v - 1] for u, v in zip(r, r[1:])], model)
+    found = shortest_routes_of(table, a, b)
+    return _cheapest(found, _costs(table, found, model))
 
-    return min(shortest_routes_of(table, a, b), key=lambda r: (round(cost(r), 6), r))
+
+def _costs(table: list[list[str]], found: list, model: GripperModel) -> list[float]:
+    """The cost of each route of ``found`` over ``table`` (``model``'s codes)."""
+    return [codes_cost([table[u - 1][v - 1] for u, v in zip(r, r[1:])], model)
+            for r in found]
+
+
+def _cheapest(found: list, costs: list[float]) -> tuple[int, ...]:
+    return min(zip(found, costs), key=lambda rc: (round(rc[1], 6), rc[0]))[0]
 
 
 # --- the cases' inputs ----------------------------------------------------------------
@@ -295,10 +303,9 @@ def with_best(case: dict) -> dict:
     table = case["table"]
     model = GripperModel.from_plain(case["model"]) if "model" in case else PAPER_MODEL
     found = shortest_routes_of(table, case["from"], case["to"])
-    costs = [codes_cost([table[u - 1][v - 1] for u, v in zip(r, r[1:])], model)
-             for r in found]
-    best = best_route_of(table, case["from"], case["to"], model)
-    return dict(case, routes=[list(r) for r in found], costs=costs, best=list(best))
+    costs = _costs(table, found, model)
+    return dict(case, routes=[list(r) for r in found], costs=costs,
+                best=list(_cheapest(found, costs)))
 
 
 def table_hidden(rng: random.Random) -> list[dict]:
