@@ -152,32 +152,24 @@ def _preload_forkserver() -> None:
     multiprocessing.get_context("forkserver").set_forkserver_preload(list(WORKER_MODULES))
 
 
-def _worker_problem() -> str | None:
-    from somabot.grading.task import can_fork_grading_processes
-
-    return can_fork_grading_processes()
-
-
-def _sandbox_problem() -> str | None:
-    from somabot.grading.sandbox import problem
-
-    return problem()
-
-
 def ready_workers(client, external: ExternalCluster | None, *, unsafe: bool) -> int:
-    """The number of workers, once there is one and every worker can grade (each is
-    asked: a cluster without bubblewrap fails here once, not per submission)."""
+    """The number of workers, once there is one and every worker can grade: each is
+    asked through a grading process of its own (a cluster without bubblewrap fails here
+    once, not per submission), which also starts its fork server before the first
+    submission."""
+    from somabot.grading.task import can_fork_grading_processes, grading_process_problem
+
     if external is not None:
         try:
             client.wait_for_workers(1, timeout=60)
         except TimeoutError:
             raise InputError(f"the Dask scheduler at {external.address} has no workers "
                              "(none joined within 60 s)") from None
-    checks = [_worker_problem] + ([] if unsafe else [_sandbox_problem])
-    for check in checks:
-        problems = {why for why in client.run(check).values() if why}
+    for check, args in ((can_fork_grading_processes, ()),
+                        (grading_process_problem, (not unsafe,))):
+        problems = {why for why in client.run(check, *args).values() if why}
         if problems:
-            hint = "" if check is _worker_problem else \
+            hint = "" if unsafe or check is can_fork_grading_processes else \
                 ". Fix that, or pass --unsafe to run student code without it"
             raise ClassGradingError(f"the Dask workers cannot grade: "
                                     f"{'; '.join(sorted(problems))}{hint}")

@@ -1,8 +1,30 @@
 """Imported once by the fork server that grading processes are forked from
-(:mod:`somabot.grading.task`): finds what the sandbox needs to know about this machine
--- whether bubblewrap starts, which shared libraries to bind -- so that every forked
-grading process inherits the answer instead of asking ``ldd`` again."""
+(:mod:`somabot.grading.task`): what every grading process would otherwise find again for
+itself, found once here and inherited by each fork --
+
+* what the sandbox needs to know about this machine (whether bubblewrap starts, which
+  shared libraries to bind: :func:`~somabot.grading.sandbox.problem`, which also runs
+  one sandbox through);
+* the notebook validators: nbformat compiles its JSON schema on first use and
+  jsonschema builds its checkers, about 0.3 s that each graded notebook's first
+  validation would pay again.
+"""
+
+import nbformat
+from nbgrader.nbgraderformat import MetadataValidator
 
 from somabot.grading.sandbox import problem
 
 problem()
+
+
+def _warm_validators() -> None:
+    meta = {"grade": True, "solution": False, "locked": True, "points": 1,
+            "grade_id": "warm", "schema_version": MetadataValidator.schema_version}
+    nb = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_code_cell("assert True", metadata={"nbgrader": meta})])
+    nbformat.validate(nb)
+    MetadataValidator().validate_nb(nb)
+
+
+_warm_validators()

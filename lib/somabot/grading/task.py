@@ -64,6 +64,40 @@ def can_fork_grading_processes() -> str | None:
     return None
 
 
+def grading_process_problem(sandbox: bool = True) -> str | None:
+    """Why this worker's grading processes cannot grade, or ``None``: asked of a process
+    forked as theirs are, which starts the fork server (its imports, the sandbox's probe:
+    :mod:`.preload`) before the first submission rather than in it, and -- with
+    ``sandbox`` -- says whether the sandbox starts in exactly the process that runs it."""
+    ctx = _context()
+    receive, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_report_problem, args=(sandbox, send),
+                       name="somabot-grade-check")
+    proc.start()
+    send.close()
+    try:
+        if receive.poll(300):
+            return receive.recv()
+        return "a grading process did not answer within 300 s"
+    except (EOFError, OSError):
+        return f"a grading process ended without an answer (exit code {proc.exitcode})"
+    finally:
+        receive.close()
+        _kill(proc)
+        proc.join()
+
+
+def _report_problem(sandbox: bool, send) -> None:
+    os.setsid()
+    why = None
+    if sandbox:
+        from somabot.grading.sandbox import problem
+
+        why = problem()
+    send.send(why)
+    send.close()
+
+
 #: The grading processes this worker runs now, by their job's ``task`` name (so that an
 #: interrupted run can stop its own at once: :func:`stop_grading`).
 _RUNNING: dict = {}

@@ -42,15 +42,23 @@ HERE = Path(__file__).resolve().parent.parent
 
 
 
-@functools.cache
 def problem(bwrap: str = "bwrap") -> str | None:
     """Why the sandbox cannot start on this machine with this bubblewrap command, or
     ``None`` if it can: it must exist, know the options the sandbox needs, create its
     namespaces as the sandbox's user, reach every file the sandbox binds, and run the
-    runner through to its end."""
+    runner through to its end. Found once per process and command (the grading
+    processes inherit the fork server's answer)."""
     path = shutil.which(bwrap)
     if path is None:
         return "bubblewrap is not installed (apt-get install bubblewrap)"
+    # One cache entry per bubblewrap found, however it was named: ``problem()`` and
+    # ``problem("bwrap")`` are one question (a cache keyed on the arguments as written
+    # probed again in every grading process).
+    return _problem_of(path)
+
+
+@functools.cache
+def _problem_of(path: str) -> str | None:
     missing = [o for o in ("--disable-userns", "--json-status-fd", "--size", "--cap-drop")
                if o not in _bwrap_options(path)]
     if missing:
