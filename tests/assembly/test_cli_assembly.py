@@ -77,6 +77,16 @@ def test_order_json_acyclic_and_cyclic(capsys, plans_dir):
     assert code == 0 and "no grasp for 1" in out
 
 
+def test_grasp_refuses_a_part_that_would_hang_as_order_does(capsys, plans_dir):
+    """A part over an empty square has no sequence to be gripped in: `grasp` says so as
+    `order` does (it used to scan it and print "every part has a grasp")."""
+    code, out, err = run(capsys, "grasp", str(plans_dir / "floating.txt"))
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "part(s) 3 would hang in the air" in err
+    code, out, _ = run(capsys, "grasp", str(plans_dir / "fig6a_acyclic.txt"))
+    assert code == 0 and "every part has a grasp" in out
+
+
 def test_order_of_a_missing_file_offers_no_figures(capsys, tmp_path):
     code, _, err = run(capsys, "order", "nothere")
     assert code == 2 and "no such plan file" in err and "cube" not in err

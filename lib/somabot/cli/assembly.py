@@ -140,8 +140,7 @@ def cmd_order(args: argparse.Namespace) -> int:
         lines.append("on-top-of graph acyclic; sequence: " + " ".join(order.sequence))
         lines.append("not assemblable top-down: would hang in the air: " + " ".join(hanging))
         return emit_refusal(args, order.to_dict(), "\n".join(lines),
-                            f"{plan.name}: not assemblable top-down: part(s) "
-                            f"{' '.join(hanging)} would hang in the air")
+                            _hanging_fault(plan, hanging))
     lines.append("assemblable top-down; sequence: " + " ".join(order.sequence))
     lines.append("support: every part rests on the table or on parts placed before")
     scans = scan_plan(plan, order.sequence, unit=args.unit, spread=args.spread)
@@ -149,6 +148,11 @@ def cmd_order(args: argparse.Namespace) -> int:
     lines.append("grasp: " + ("every part can be gripped in this sequence" if not stuck else
                               "no grasp for " + " ".join(stuck) + " (see 'somabot grasp')"))
     return emit(args, order.to_dict(), "\n".join(lines))
+
+
+def _hanging_fault(plan: Plan, hanging) -> str:
+    return (f"{plan.name}: not assemblable top-down: part(s) {' '.join(hanging)} would "
+            "hang in the air")
 
 
 def _scan_text(scan: GraspScan) -> str:
@@ -171,6 +175,10 @@ def cmd_grasp(args: argparse.Namespace) -> int:
         cyc = order.cycle
         raise PlanError(f"{plan.name}: not assemblable top-down (cycle "
                         f"{' -> '.join(cyc + cyc[:1])}), so there is no sequence to grasp in")
+    hanging = hanging_parts(plan, order.sequence)
+    if hanging:  # as `order` says: a part that would hang has no place to be gripped for
+        raise PlanError(f"{_hanging_fault(plan, hanging)}, so there is no sequence to "
+                        "grasp in")
     scans = scan_plan(plan, order.sequence, unit=args.unit, spread=args.spread)
     data = [s.to_dict() for s in scans]
     bad = [s.part for s in scans if not s.graspable]
