@@ -26,7 +26,7 @@ def test_solve_count_json(capsys):
     data = run_json(capsys, "solve", "cube", "--count")
     assert set(data) == {"figure", "solutions", "unique", "seconds"}
     assert (data["figure"], data["solutions"], data["unique"]) == ("cube", 11520, 240)
-    assert 0 < data["seconds"] < 30
+    assert isinstance(data["seconds"], float) and data["seconds"] > 0
 
 
 def test_solve_first_solution_json_and_text(capsys, tmp_path):

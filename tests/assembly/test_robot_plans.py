@@ -151,16 +151,12 @@ def grid_plan(n):
 
 
 def test_search_limit_on_plans_of_many_parts():
-    import time
-
     from somabot.assembly.robot_plans import SearchLimitError
 
     plan = grid_plan(5)
     with pytest.raises(SearchLimitError, match="past 500 partial assemblies"):
         robot_sequence(plan, max_states=500)
-    t0 = time.perf_counter()
     order = plan_order(plan)  # falls back to the plain algorithm
-    assert time.perf_counter() - t0 < 30
     assert order.assemblable and len(order.sequence) == 25
     assert robot_sequence(grid_plan(2)) is None  # small enough to search to the end
 

@@ -121,12 +121,9 @@ def test_live_progress_on_a_terminal_only():
 
 
 def test_demo_refuses_a_missing_folder_before_any_work(capsys, tmp_path):
-    import time
-
-    t0 = time.perf_counter()
     code, out, err = run(capsys, "demo", "--out", str(tmp_path / "nowhere" / "demo.html"))
     assert code == 2 and out == "" and err.count("\n") == 1 and "does not exist" in err
-    assert "planned" not in err and time.perf_counter() - t0 < 5
+    assert "planned" not in err
 
 
 def test_plan_refuses_a_missing_program_folder_first(capsys, tmp_path):

@@ -50,10 +50,17 @@ def test_inverse_is_transpose(a):
     assert np.array_equal(r @ r.T, np.eye(3, dtype=int))
 
 
-@given(numbers, numbers, numbers)
-def test_associativity(a, b, c):
-    ra, rb, rc = (o.orientation(n).matrix for n in (a, b, c))
-    assert np.array_equal((ra @ rb) @ rc, ra @ (rb @ rc))
+@given(numbers, numbers)
+def test_composition_is_the_paper_numbering_applied_twice(a, b):
+    """Turning by R_a then R_b (row vectors: p R_a R_b) moves each arrow end as the two
+    orientations' arrows say: the product's number is the orientation whose arrow is
+    orientation a's arrow carried by R_b (not a law of numpy's matrix product: a
+    numbering or matrix mistake in the library fails it)."""
+    ra, rb = o.orientation(a).matrix, o.orientation(b).matrix
+    n = o.number_of(ra @ rb)
+    ref = o.orientation(1).arrow
+    assert np.array_equal(o.orientation(n).arrow, ref @ ra @ rb)
+    assert np.array_equal(o.orientation(a).arrow, ref @ ra)
 
 
 @given(numbers)
@@ -63,6 +70,24 @@ def test_quaternion_round_trip(a):
     assert np.allclose(back, r, atol=1e-9)
     n, residual = o.nearest(back)
     assert n == a and residual < 1e-6
+
+
+@given(numbers, st.floats(min_value=0.1, max_value=10))
+def test_quaternions_are_mujocos(a, scale):
+    """The library's quaternion is MuJoCo's: ``mju_quat2Mat`` of it is the column-vector
+    matrix R^T, and ``mju_mat2Quat`` of R^T gives it back (up to the sign MuJoCo may
+    choose), and from_quaternion reads any length as MuJoCo normalises it."""
+    mujoco = pytest.importorskip("mujoco")
+    r = o.orientation(a).matrix
+    q = np.array(o.quaternion(r), dtype=float)
+    assert q[0] >= 0 and np.isclose(np.linalg.norm(q), 1)
+    m = np.zeros(9)
+    mujoco.mju_quat2Mat(m, q)
+    assert np.allclose(m.reshape(3, 3), r.T, atol=1e-12)
+    back = np.zeros(4)
+    mujoco.mju_mat2Quat(back, r.T.astype(float).ravel())
+    assert np.allclose(back, q, atol=1e-9) or np.allclose(back, -q, atol=1e-9)
+    assert np.allclose(o.from_quaternion(scale * q), r, atol=1e-9)
 
 
 def test_nearest_reports_residual():
