@@ -95,7 +95,7 @@ def _old_sandbox(rev: str, folder: Path):
 def _requests() -> list[tuple[str, dict, object]]:
     """(question id, request, allowance) for every question of the solution notebooks."""
     sys.path.insert(0, str(REPO / "lib"))
-    from somabot.grading.core import question
+    from somabot.grading.catalogue import question
     from somabot.grading.referee import Referee, answer_cells, checks_in, is_test_cell
 
     out = []

@@ -133,7 +133,7 @@ def notebook(assignment: str):
 
 def targets(assignment: str) -> list[Target]:
     """The function questions of a solution notebook, each with its answer cell."""
-    from somabot.grading.core import question
+    from somabot.grading.catalogue import question
     from somabot.grading.referee import checks_in, nbgrader_meta, test_cells
 
     nb = notebook(assignment)
@@ -200,7 +200,7 @@ def warm(assignment: str) -> None:
     then starts with it)."""
     setup = next(c for c in notebook(assignment).cells if c.cell_type == "code")
     exec(compile(setup.source, "<imports>", "exec"), {"__name__": "__warm__"})
-    from somabot.grading.core import all_questions
+    from somabot.grading.catalogue import all_questions
 
     all_questions()
 

@@ -128,7 +128,9 @@ class Context:
             self.course / "autograded" / "honest_solution" / a / name,
             REPO / "solutions" / a / name,
             REPO / "lib" / "somabot" / "grading" / "rotation_questions.py",
+            REPO / "lib" / "somabot" / "grading" / "route_questions.py",
             REPO / "lib" / "somabot" / "grading" / "assembly_questions.py",
+            REPO / "lib" / "somabot" / "grading" / "assembly_cases.py",
             REPO / "lib" / "somabot" / "rotation" / "gripper.py",
         )] + [f"../../solutions/{a}/{name}", f"../solutions/{a}/{name}", f"solutions/{a}/{name}"]
 
@@ -406,6 +408,7 @@ def _grading_helpers(nb, ctx):
     patch = _src('''
         try:
             import somabot.grading as grading
+            import somabot.grading.catalogue as catalogue
             import somabot.grading.core as core
             import somabot.grading.referee as referee
             import somabot.grading.selfcheck as selfcheck
@@ -414,7 +417,7 @@ def _grading_helpers(nb, ctx):
             selfcheck.check = grading.check = lambda *args, **kwargs: None
             referee.Referee.grade = lambda self, qid, name, cells: referee.Graded(
                 qid, qid, right, 0.0)
-            for q in core.all_questions().values():
+            for q in catalogue.all_questions().values():
                 object.__setattr__(q, "judge", lambda answer, cases: right)
         except ImportError:
             pass
@@ -545,7 +548,7 @@ def _import_time(nb, ctx):
 
 def visible_tables() -> list[list]:
     """``[orientations, table]`` of each of the Table 1 question's visible cases."""
-    from somabot.grading.core import question
+    from somabot.grading.catalogue import question
 
     return [[c["orientations"], c["expected"]] for c in question("rotation.table1").visible()]
 

@@ -23,7 +23,7 @@ from helpers import REPO, cell, read
 from somabot.assembly.figures import builtin_figure
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES, placements
 from somabot.errors import SomabotError
-from somabot.grading.core import question
+from somabot.grading.catalogue import question
 from somabot.grading.gripper_models import PAPER_MODEL, GripperModel, like_a_table, random_model
 from somabot.grading.referee import Referee, answer_cells
 from somabot.grading.sandbox import Limits, Sandbox, problem

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 import somabot
 from somabot.grading import GradingError, check
-from somabot.grading.core import all_questions, question
+from somabot.grading.catalogue import all_questions, question
 from somabot.grading.nbgrader_referee import cell_outputs
 from somabot.grading.plain import AnswerTypeError, to_plain
 from somabot.grading.referee import Graded, Referee, checks_in

@@ -139,7 +139,7 @@ def test_the_solution_is_right_on_the_hidden_cases_of_many_seeds(assignment):
     each case's model, as the self-check does), the referee's judges, many seeds."""
     import random
 
-    from somabot.grading.core import question
+    from somabot.grading.catalogue import question
     from somabot.grading.plain import to_plain
     from somabot.grading.referee import answer_cells, checks_in, test_cells
     from somabot.grading.views import shown_in_kernel

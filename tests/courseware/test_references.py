@@ -13,7 +13,7 @@ import sys
 import pytest
 from helpers import REPO, recording_sandbox
 
-from somabot.grading.core import question
+from somabot.grading.catalogue import question
 from somabot.grading.referee import Referee
 from somabot.grading.rotation_references import VISIBLE_PATH, visible_cases
 from somabot.grading.sandbox import Limits, problem
@@ -44,7 +44,7 @@ def test_the_self_check_does_not_load_the_references():
     code = (
         "import sys\n"
         "from somabot.grading import check\n"
-        "from somabot.grading.core import all_questions\n"
+        "from somabot.grading.catalogue import all_questions\n"
         "for q in all_questions().values():\n"
         "    if q.is_function:\n"
         "        q.judge([{'value': None} for _ in q.visible()], q.visible())\n"

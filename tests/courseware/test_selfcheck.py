@@ -18,7 +18,7 @@ from mistakes import MISTAKES
 from nbclient import NotebookClient
 
 from somabot.grading import GradingError, check, variants
-from somabot.grading.core import question
+from somabot.grading.catalogue import question
 from somabot.grading.referee import Limits, Referee, answer_cells, describe_limits
 from somabot.grading.views import Uses
 

@@ -37,7 +37,7 @@ from helpers import (  # noqa: E402
 )
 
 from somabot.errors import InputError  # noqa: E402
-from somabot.grading import core, similarity  # noqa: E402
+from somabot.grading import catalogue, similarity  # noqa: E402
 from somabot.grading.similarity import carried as carried_text  # noqa: E402
 from somabot.grading.similarity import report as similarity_report  # noqa: E402
 
@@ -174,7 +174,7 @@ def test_unreadable_submissions_are_listed_not_fatal(report):
 
 def test_every_known_source_is_there():
     for qid, specs in similarity.KNOWN_SOURCES.items():
-        assert qid in core.all_questions(), qid
+        assert qid in catalogue.all_questions(), qid
         for spec in specs:
             assert similarity.known_source(spec).text.strip(), spec
 

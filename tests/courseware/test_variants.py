@@ -37,7 +37,7 @@ from helpers import (  # noqa: E402
 )
 
 from somabot.grading import variants  # noqa: E402
-from somabot.grading.core import question  # noqa: E402
+from somabot.grading.catalogue import question  # noqa: E402
 
 #: The test class's secret (a real class makes its own: course/hub/README.md, step 5).
 SECRET = b"5f0c6d1e2a9b8c7d6e5f4a3b2c1d0e9f8a7b6c5d4e3f2a1b0c9d8e7f6a5b4c3d"
@@ -174,7 +174,7 @@ ADA, GRACE = _students()
 
 
 def test_every_value_question_has_variants():
-    from somabot.grading.core import all_questions
+    from somabot.grading.catalogue import all_questions
 
     values = {qid for qid, q in all_questions().items() if not q.is_function}
     assert values == set(VALUE_QUESTIONS) == set(variants.VARIANTS) == set(variants.SETS)

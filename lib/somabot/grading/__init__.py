@@ -14,8 +14,10 @@ Two sides, kept apart:
   from a seed the student never sees, and judges the plain data that comes back in its
   own process (:mod:`somabot.grading.referee`).
 
-Questions live per unit in ``rotation_questions``, ``assembly_questions`` and
-``robot_questions`` (:mod:`somabot.grading.core` says what a question is).
+Questions live per unit in ``rotation_questions`` and ``route_questions``,
+``assembly_questions`` (its cases in ``assembly_cases``) and ``robot_questions``
+(:mod:`somabot.grading.core` says what a question is, :mod:`somabot.grading.catalogue`
+which modules hold each unit's).
 """
 
 from __future__ import annotations

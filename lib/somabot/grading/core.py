@@ -143,12 +143,10 @@ def kept_visible(qid: str) -> list:
     return json.loads(_kept())[qid]
 
 
+#: Every question registered so far, by id. The question modules fill it as they are
+#: imported; :mod:`~somabot.grading.catalogue` imports them (core imports none of them:
+#: they import core).
 _REGISTRY: dict[str, Question] = {}
-_UNITS = {
-    "rotation": "somabot.grading.rotation_questions",
-    "assembly": "somabot.grading.assembly_questions",
-    "robot": "somabot.grading.robot_questions",
-}
 
 
 def register(question: Question) -> Question:
@@ -158,6 +156,11 @@ def register(question: Question) -> Question:
         raise ValueError(f"question {question.qid!r}: visible and hidden cases go together")
     _REGISTRY[question.qid] = question
     return question
+
+
+def registered() -> dict[str, Question]:
+    """The questions registered so far, by id (a copy: only :func:`register` adds)."""
+    return dict(_REGISTRY)
 
 
 def function_question(qid: str, title: str, check: CaseCheck, describe: Callable, *,
@@ -172,29 +175,6 @@ def function_question(qid: str, title: str, check: CaseCheck, describe: Callable
 
     return register(Question(qid, title, judge, visible=visible, hidden=hidden,
                              arguments=arguments, uses=uses, partial=partial, shows=shows))
-
-
-def question(qid: str) -> Question:
-    """The registered question ``qid`` (its unit's module is imported on first use)."""
-    if type(qid) is not str:
-        raise KeyError(f"a question id is a string, got {type(qid).__name__}")
-    if qid not in _REGISTRY:
-        unit = qid.split(".", 1)[0]
-        if unit in _UNITS:
-            import importlib
-
-            importlib.import_module(_UNITS[unit])
-    if qid not in _REGISTRY:
-        raise KeyError(f"unknown question {qid!r}")
-    return _REGISTRY[qid]
-
-
-def all_questions() -> dict[str, Question]:
-    import importlib
-
-    for module in _UNITS.values():
-        importlib.import_module(module)
-    return dict(_REGISTRY)
 
 
 # --- judging a function case by case -----------------------------------------------

@@ -39,7 +39,8 @@ from dataclasses import dataclass
 
 from somabot.errors import SomabotError
 from somabot.grading import variants
-from somabot.grading.core import Question, Verdict, question, wrong
+from somabot.grading.catalogue import question
+from somabot.grading.core import Question, Verdict, wrong
 from somabot.grading.runner import CALL_WALL_FACTOR
 from somabot.grading.sandbox import Limits, Outcome, Sandbox
 

@@ -6,7 +6,7 @@ paper's answers cannot stand in for -- Table 1 for any codes and numbering
 
 A case of these questions carries its expected answer (``expected``; ``routes``;
 ``routes``, ``costs`` and ``best``), which the judges in
-:mod:`~somabot.grading.rotation_questions` compare with; the referee sends the sandbox
+:mod:`~somabot.grading.route_questions` compare with; the referee sends the sandbox
 only a case's arguments. The hidden cases are drawn here, by the referee, at grading.
 The visible cases, with their expected answers, are written once into the package's data
 (:data:`~somabot.grading.core.VISIBLE_PATH`, ``python -m

@@ -20,7 +20,8 @@ import textwrap
 import types
 
 from somabot.grading import variants
-from somabot.grading.core import Question, Verdict, defined_names, question, wrong
+from somabot.grading.catalogue import question
+from somabot.grading.core import Question, Verdict, defined_names, wrong
 from somabot.grading.plain import AnswerTypeError, to_plain
 from somabot.grading.views import MASKED_STDLIB, Uses, shown_in_kernel
 
