@@ -94,6 +94,15 @@ class AssemblyOrder:
                 "sequence": list(self.sequence),
                 "cycle": list(self.cycle)}
 
+    def cycle_fault(self) -> str:
+        """Why no order exists, as every report of a plan says it: the cycle, each part
+        of it on top of the next (for an order that is not assemblable)."""
+        cycle = list(self.cycle) + list(self.cycle[:1])
+        steps = ", ".join(f"{i} is on top of {j}" for i, j in zip(cycle, cycle[1:]))
+        return (f"cannot be built top-down: the on-top-of graph has the cycle "
+                f"{' -> '.join(map(str, cycle))} ({steps}); each would have to go in "
+                "before the other")
+
 
 def terminal_vertex_sequence(graph: nx.DiGraph,
                              choose: Callable[[list[Hashable]], Hashable] | None = None,

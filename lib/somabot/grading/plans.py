@@ -60,10 +60,7 @@ def plan_faults(text: str, target: Iterable | None = None) -> list[str]:
     graph = on_top_of_graph(plan)
     order = terminal_vertex_sequence(graph)
     if not order.assemblable:
-        cycle = order.cycle + order.cycle[:1]
-        steps = ", ".join(f"{i} is on top of {j}" for i, j in zip(cycle, cycle[1:]))
-        return [f"cannot be built top-down: the on-top-of graph has the cycle "
-                f"{' -> '.join(cycle)} ({steps}); each would have to go in before the other"]
+        return [order.cycle_fault()]
     if robot_sequence(plan) is not None:
         return []
     sequence = order.sequence

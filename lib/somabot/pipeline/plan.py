@@ -413,10 +413,7 @@ def _order_faults(plan: Plan, unit: float, spread: float) -> list[str]:
     lowest-first order, each piece that would hang and each that cannot be grasped."""
     order = terminal_vertex_sequence(on_top_of_graph(plan))
     if not order.assemblable:
-        cycle = order.cycle + order.cycle[:1]
-        steps = ", ".join(f"{i} is on top of {j}" for i, j in zip(cycle, cycle[1:]))
-        return [f"cannot be built top-down: the on-top-of graph has the cycle "
-                f"{' -> '.join(cycle)} ({steps}); each would have to go in before the other"]
+        return [order.cycle_fault()]
     faults = ["no order of the terminal-vertex algorithm lets the robot support and grasp "
               f"every piece at its turn; in the lowest-first order {' '.join(order.sequence)}:"]
     for p in hanging_parts(plan, order.sequence):
