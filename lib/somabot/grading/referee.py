@@ -42,7 +42,7 @@ from somabot.grading import variants
 from somabot.grading.catalogue import question
 from somabot.grading.core import Question, Verdict, wrong
 from somabot.grading.runner import CALL_WALL_FACTOR
-from somabot.grading.sandbox import Limits, Outcome, Sandbox
+from somabot.grading.sandbox import Limits, RunOutcome, Sandbox
 
 #: The longest message a verdict carries into the notebook.
 MAX_MESSAGE = 2000
@@ -161,7 +161,7 @@ class Referee:
         return Graded(qid, q.title, Verdict(verdict.score, _bounded(verdict.message)),
                       outcome.seconds)
 
-    def _verdict(self, outcome: Outcome, q: Question, name: str, cells: list[dict],
+    def _verdict(self, outcome: RunOutcome, q: Question, name: str, cells: list[dict],
                  run: list[dict], cases: list) -> Verdict:
         if not outcome.started:
             raise RefereeError("the grading sandbox did not start (exit code "
@@ -188,7 +188,7 @@ class Referee:
 
     # --- answer cells that ran out of time -------------------------------------------
 
-    def _remember_slow(self, outcome: Outcome, run: list[dict]) -> None:
+    def _remember_slow(self, outcome: RunOutcome, run: list[dict]) -> None:
         reported = [e for e in outcome.events if "cell" in e]
         for cell, e in zip(run, reported):
             if e.get("limit") == "time":
@@ -203,7 +203,7 @@ class Referee:
                 and not any(_after_cells(e) for e in outcome.events)):
             self._slow[_key(run[len(reported)])] = self._stopped(outcome)
 
-    def _cell_events(self, outcome: Outcome, cells: list[dict],
+    def _cell_events(self, outcome: RunOutcome, cells: list[dict],
                      run: list[dict]) -> list[dict]:
         """What happened to each answer cell, in the notebook's order: as reported by
         this run, or, for a cell left out of it, why it was left out."""
@@ -226,7 +226,7 @@ class Referee:
 
     # --- reading the sandbox's events ------------------------------------------------
 
-    def _answer(self, outcome: Outcome, q: Question, name: str, n: int,
+    def _answer(self, outcome: RunOutcome, q: Question, name: str, n: int,
                 cells: list[dict]) -> object:
         events = outcome.events
         if not any("setup" in e for e in events):
@@ -273,7 +273,7 @@ class Referee:
         return (f"used more than the {limits.call_seconds:g} s of CPU time a call may take "
                 "(a loaded grader does not shorten it)")
 
-    def _unfinished(self, outcome: Outcome, cells: list[dict]) -> str:
+    def _unfinished(self, outcome: RunOutcome, cells: list[dict]) -> str:
         """Why the answer cells did not get as far as the answer."""
         cells = [c for c in cells if c.get("cell") != variants.GRADER_CELL]  # not theirs
         done = [c for c in cells if "text" not in c]
@@ -284,7 +284,7 @@ class Referee:
             text += f" (your {skipped[0]['cell']} {skipped[0]['text']})"
         return text
 
-    def _stopped(self, outcome: Outcome) -> str:
+    def _stopped(self, outcome: RunOutcome) -> str:
         limits = self.sandbox.limits
         if outcome.timed_out:
             return f"was stopped: the sandbox ran out of its {limits.wall_seconds:g} s"

@@ -46,7 +46,7 @@ root -- but without the namespaces and the system-call filter.
 from somabot.grading.sandbox.box import Sandbox, problem
 from somabot.grading.sandbox.identity import IDENTITIES, throwaway_id
 from somabot.grading.sandbox.image import DEVICES
-from somabot.grading.sandbox.limits import Limits, Outcome, SandboxUnavailable
+from somabot.grading.sandbox.limits import Limits, RunOutcome, SandboxUnavailable
 
-__all__ = ["DEVICES", "IDENTITIES", "Limits", "Outcome", "Sandbox", "SandboxUnavailable",
+__all__ = ["DEVICES", "IDENTITIES", "Limits", "RunOutcome", "Sandbox", "SandboxUnavailable",
            "problem", "throwaway_id"]

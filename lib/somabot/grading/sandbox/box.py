@@ -33,7 +33,7 @@ from somabot.grading.sandbox.image import (
     temporary_parent,
     unreadable_by_others,
 )
-from somabot.grading.sandbox.limits import DEFAULT_LIMITS, Limits, Outcome, SandboxUnavailable
+from somabot.grading.sandbox.limits import DEFAULT_LIMITS, Limits, RunOutcome, SandboxUnavailable
 from somabot.grading.sandbox.report import collect, parse_report, read_available
 from somabot.grading.views import MASKED_STDLIB, Uses, write_views
 
@@ -174,7 +174,7 @@ class Sandbox:
             self._views[uses] = folder
         return self._views[uses]
 
-    def run(self, request: dict, uses: Uses) -> Outcome:
+    def run(self, request: dict, uses: Uses) -> RunOutcome:
         """Run one request (see the runner) with the library as ``uses`` shows it."""
         lib = self._view(uses)
         full = dict(request, limits=asdict(self.limits), imports=list(uses.imports),
@@ -232,7 +232,7 @@ class Sandbox:
                 started = b'"child-pid"' in read_available(status_r)
                 os.close(status_r)
         events, rejected = parse_report(out)
-        return Outcome(events, proc.returncode, how == "timeout", seconds,
+        return RunOutcome(events, proc.returncode, how == "timeout", seconds,
                        err.decode("utf-8", "replace"), rejected, how == "overflow", started)
 
     # --- the two ways to start the runner ------------------------------------------

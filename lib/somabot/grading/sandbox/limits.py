@@ -1,5 +1,5 @@
 """What one sandbox run may use (:class:`Limits`), what came back from it
-(:class:`Outcome`), and the error when no sandbox can start."""
+(:class:`RunOutcome`), and the error when no sandbox can start."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ class Limits:
 
 
 @dataclass
-class Outcome:
+class RunOutcome:
     """What came back from one sandbox run: the runner's events, and how it ended.
 
     ``rejected``: lines on the report channel that are not the runner's events (bad
