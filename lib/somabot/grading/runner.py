@@ -161,33 +161,44 @@ def _compiled(cell: dict):
         return exc if isinstance(exc, SyntaxError) else SyntaxError(str(exc))
 
 
-def main() -> None:
-    request = json.loads(sys.stdin.read())
-    report = os.fdopen(os.dup(1), "w")
-    me = os.getpid()
-    set_limits(request["limits"])
+class _Report:
+    """The report channel: one JSON line per event on the standard output the runner
+    started with, the whole within the report's bounds (:mod:`plain`); a child the
+    student's code forked never writes to it. The bounds and ``to_plain`` are taken
+    from ``plain`` before any student code runs."""
 
-    from plain import MAX_LINE, MAX_REPORT, MAX_SHORT, AnswerTypeError, to_plain
+    def __init__(self, stream, name: str, plain) -> None:
+        self.stream, self.name, self.me, self.written = stream, name, os.getpid(), 0
+        self.max_line = plain.MAX_LINE
+        # Room is kept for the events after a value: the referee reads no more.
+        self.room = plain.MAX_REPORT - 64 * plain.MAX_SHORT
+        self.short = plain.MAX_SHORT
+        self.to_plain, self.answer_type_error = plain.to_plain, plain.AnswerTypeError
 
-    written = 0
-
-    def emit(event: dict) -> None:
-        nonlocal written
-        if os.getpid() != me:  # a child the student's code forked: never report
+    def emit(self, event: dict) -> None:
+        if os.getpid() != self.me:  # a child the student's code forked: never report
             os._exit(0)
         line = json.dumps(event) + "\n"
-        # Room is kept for the events after a value: the referee reads no more.
-        if len(line) > MAX_LINE or written + len(line) > MAX_REPORT - 64 * MAX_SHORT:
+        if len(line) > self.max_line or self.written + len(line) > self.room:
             kept = {k: v for k, v in event.items() if k in ("case", "cpu")}
-            line = json.dumps({**kept, "answer_type": f"{where_of(event)} is too large "
-                               f"to be an answer ({len(line)} characters as JSON)"}) + "\n"
-        written += len(line)
-        report.write(line)
-        report.flush()
+            where = "the value your function returned" if "case" in event else self.name
+            line = json.dumps({**kept, "answer_type": f"{where} is too large to be an "
+                               f"answer ({len(line)} characters as JSON)"}) + "\n"
+        self.written += len(line)
+        self.stream.write(line)
+        self.stream.flush()
 
-    def where_of(event: dict) -> str:
-        return "the value your function returned" if "case" in event else request["name"]
+    def value_event(self, value: object, where: str) -> dict:
+        """``{"value": ...}`` for an answer's value as plain data, or why it is not."""
+        try:
+            return {"value": self.to_plain(value, where=where)}
+        except self.answer_type_error as exc:
+            return {"answer_type": _text(exc, self.short)}
 
+
+def _set_up(request: dict, report: _Report) -> tuple[dict, list]:
+    """The student's namespace with the question's imports, and the cells compiled;
+    from here on the student's output goes nowhere and built code is refused."""
     sys.meta_path.insert(0, _Absent(set(request["absent"]), request["allowance"]))
     signal.signal(signal.SIGALRM, _on_alarm)
     signal.signal(signal.SIGPROF, _on_cpu)
@@ -205,63 +216,78 @@ def main() -> None:
 
     if request.get("refuse_built_code", True):  # off only for tests of the sandbox alone
         refuse_built_code()
-    emit({"setup": "ok"})
+    report.emit({"setup": "ok"})
+    return namespace, compiled
 
-    budget = request["limits"]
+
+def _run_cells(request: dict, compiled: list, namespace: dict, report: _Report) -> None:
+    """Each answer cell in turn, within its time, its end reported."""
     for cell, code in zip(request["cells"], compiled, strict=True):
         label = cell["label"]
-        signal.setitimer(signal.ITIMER_REAL, budget["cell_seconds"])
+        signal.setitimer(signal.ITIMER_REAL, request["limits"]["cell_seconds"])
         try:
             if isinstance(code, SyntaxError):
                 raise code
             exec(code, namespace)
             outcome = {"cell": label}
         except BaseException as exc:  # noqa: BLE001 - the student's cell, reported
-            outcome = {"cell": label, "line": _line_of(exc, label), **_errors(exc, MAX_SHORT)}
+            outcome = {"cell": label, "line": _line_of(exc, label),
+                       **_errors(exc, report.short)}
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0)
-        emit(outcome)
+        report.emit(outcome)
 
+
+def _report_answer(request: dict, namespace: dict, report: _Report) -> None:
+    """The answer the cells defined: its value, or the function's result on each case."""
     name = request["name"]
     if name not in namespace:
-        emit({"missing": name})
-        emit({"done": True})
+        report.emit({"missing": name})
         return
     answer = namespace[name]
     if request["kind"] == "value":
-        try:
-            emit({"answer": to_plain(answer, where=name)})
-        except AnswerTypeError as exc:
-            emit({"answer_type": _text(exc, MAX_SHORT)})
-        emit({"done": True})
+        out = report.value_event(answer, name)
+        report.emit({"answer": out["value"]} if "value" in out else out)
         return
     if not callable(answer):
-        emit({"not_callable": _text(type(answer).__name__, MAX_SHORT)})
-        emit({"done": True})
+        report.emit({"not_callable": _text(type(answer).__name__, report.short)})
         return
-    arguments = request["arguments"]
     for k, case in enumerate(request["cases"]):
-        emit({"start": k})
-        if arguments is None:
-            args = [case]
-        elif arguments == "*":
-            args = list(case)
-        else:
-            args = [case[a] for a in arguments]
+        report.emit({"start": k})
+        args = _arguments(request["arguments"], case)
         began = time.process_time()
-        _start_call_timers(budget["call_seconds"])
+        _start_call_timers(request["limits"]["call_seconds"])
         try:
             value = answer(*args)
             _stop_call_timers()
-            try:
-                out = {"value": to_plain(value, where="the value your function returned")}
-            except AnswerTypeError as exc:
-                out = {"answer_type": _text(exc, MAX_SHORT)}
+            out = report.value_event(value, "the value your function returned")
         except BaseException as exc:  # noqa: BLE001 - the student's function, reported
             _stop_call_timers()
-            out = _errors(exc, MAX_SHORT)
-        emit({"case": k, "cpu": round(time.process_time() - began, 4), **out})
-    emit({"done": True})
+            out = _errors(exc, report.short)
+        report.emit({"case": k, "cpu": round(time.process_time() - began, 4), **out})
+
+
+def _arguments(arguments, case) -> list:
+    """A case as the call's arguments (as :meth:`somabot.grading.core.Question.arguments_of`)."""
+    if arguments is None:
+        return [case]
+    if arguments == "*":
+        return list(case)
+    return [case[a] for a in arguments]
+
+
+def main() -> None:
+    request = json.loads(sys.stdin.read())
+    stream = os.fdopen(os.dup(1), "w")
+    set_limits(request["limits"])
+
+    import plain
+
+    report = _Report(stream, request["name"], plain)
+    namespace, compiled = _set_up(request, report)
+    _run_cells(request, compiled, namespace, report)
+    _report_answer(request, namespace, report)
+    report.emit({"done": True})
 
 
 if __name__ == "__main__":
