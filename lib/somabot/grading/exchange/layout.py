@@ -124,6 +124,39 @@ def prepare(root: str, course: str, instructor: str, graders: str | None = None)
     ``graders``, 1753) and ``feedback`` 0711. Refuses (:class:`InputError`) when not
     run as root, or when ``root`` or a folder above or in it is a symbolic link, not a
     folder, or belongs to someone else than root or the instructor. Idempotent."""
+    parts, pw, inbound = _asked(root, course, instructor, graders)
+    trusted = {0, pw.pw_uid}
+    layout = Layout("/" + "/".join(parts), course, instructor, graders or None)
+    fd = os.open("/", _DIR)
+    try:
+        path = ""
+        for part in parts[:-1]:  # the folders above ROOT: nobody else may rename in them
+            path += "/" + part
+            fd, created = _descend(fd, part, path, trusted, 0o755)
+            st = os.fstat(fd)
+            if created:
+                layout.folders.append(_settle(fd, path, 0, 0, 0o755, True))
+            elif st.st_mode & 0o022 and not st.st_mode & stat.S_ISVTX:
+                raise InputError(f"{path} is writable by other accounts without the sticky "
+                                 "bit: they could rename what is in it; choose another place")
+        steps = [(parts[-1], 0, 0, ROOT_MODE),
+                 (course, pw.pw_uid, pw.pw_gid, COURSE_MODE)]
+        for k, (name, uid, gid, mode) in enumerate(steps):
+            path += "/" + name
+            fd, created = _descend(fd, name, path, trusted, mode)
+            layout.folders.append(_settle(fd, path, uid, gid, mode, created))
+            if k == 0:
+                layout.warnings += _strangers(fd, path, trusted, course)
+        _course_folders(fd, path, pw, inbound, trusted, layout)
+    finally:
+        os.close(fd)
+    return layout
+
+
+def _asked(root: str, course: str, instructor: str,
+           graders: str | None) -> tuple[list[str], pwd.struct_passwd, tuple[int, int]]:
+    """What :func:`prepare` is asked, checked: the root's path parts, the instructor's
+    account, and the inbound folder's group and mode."""
     if os.geteuid() != 0:
         raise InputError("run this as root: only root can make an exchange folder that "
                          "no student can rename or replace")
@@ -137,53 +170,41 @@ def prepare(root: str, course: str, instructor: str, graders: str | None = None)
         raise InputError(f"there is no account named {instructor!r}") from None
     if pw.pw_uid == 0:
         raise InputError("the instructor must be an ordinary account, not root")
-    inbound_gid, inbound_mode = pw.pw_gid, INBOUND_MODE
+    inbound = (pw.pw_gid, INBOUND_MODE)
     if graders:
         try:
-            inbound_gid, inbound_mode = grp.getgrnam(graders).gr_gid, INBOUND_GRADERS_MODE
+            inbound = (grp.getgrnam(graders).gr_gid, INBOUND_GRADERS_MODE)
         except KeyError:
             raise InputError(f"there is no group named {graders!r}") from None
     parts = [p for p in os.path.normpath(root).split("/") if p]
     if not parts:
         raise InputError("the exchange root cannot be / itself")
-    trusted = {0, pw.pw_uid}
-    layout = Layout("/" + "/".join(parts), course, instructor, graders or None)
-    fd = os.open("/", _DIR)
-    try:
-        path = ""
-        for part in parts[:-1]:  # the folders above ROOT: nobody else may rename in them
-            path += "/" + part
-            inner, created = _enter(fd, part, path, trusted, 0o755)
-            os.close(fd)
-            fd = inner
-            st = os.fstat(fd)
-            if created:
-                layout.folders.append(_settle(fd, path, 0, 0, 0o755, True))
-            elif st.st_mode & 0o022 and not st.st_mode & stat.S_ISVTX:
-                raise InputError(f"{path} is writable by other accounts without the sticky "
-                                 "bit: they could rename what is in it; choose another place")
-        steps = [(parts[-1], 0, 0, ROOT_MODE),
-                 (course, pw.pw_uid, pw.pw_gid, COURSE_MODE)]
-        for k, (name, uid, gid, mode) in enumerate(steps):
-            path += "/" + name
-            inner, created = _enter(fd, name, path, trusted, mode)
-            os.close(fd)
-            fd = inner
-            layout.folders.append(_settle(fd, path, uid, gid, mode, created))
-            if k == 0:
-                layout.warnings += _strangers(fd, path, trusted, course)
-        for name, gid, mode in (("outbound", pw.pw_gid, OUTBOUND_MODE),
-                                ("inbound", inbound_gid, inbound_mode),
-                                ("feedback", pw.pw_gid, FEEDBACK_MODE)):
-            sub, created = _enter(fd, name, f"{path}/{name}", trusted, mode)
-            try:
-                layout.folders.append(_settle(sub, f"{path}/{name}", pw.pw_uid, gid, mode,
-                                              created))
-            finally:
-                os.close(sub)
-    finally:
-        os.close(fd)
-    return layout
+    return parts, pw, inbound
+
+
+def _descend(fd: int, name: str, path: str, trusted: set[int], mode: int) -> tuple[int, bool]:
+    """Enter (or make) folder ``name`` of the open folder ``fd``, closing ``fd``: the
+    folder's own descriptor, and whether it was made. On an error ``fd`` stays open
+    (its caller closes it)."""
+    inner, created = _enter(fd, name, path, trusted, mode)
+    os.close(fd)
+    return inner, created
+
+
+def _course_folders(fd: int, path: str, pw: pwd.struct_passwd, inbound: tuple[int, int],
+                    trusted: set[int], layout: Layout) -> None:
+    """The course's ``outbound``, ``inbound`` and ``feedback``, in the course folder
+    ``fd`` (at ``path``), made or repaired and added to ``layout``."""
+    inbound_gid, inbound_mode = inbound
+    for name, gid, mode in (("outbound", pw.pw_gid, OUTBOUND_MODE),
+                            ("inbound", inbound_gid, inbound_mode),
+                            ("feedback", pw.pw_gid, FEEDBACK_MODE)):
+        sub, created = _enter(fd, name, f"{path}/{name}", trusted, mode)
+        try:
+            layout.folders.append(_settle(sub, f"{path}/{name}", pw.pw_uid, gid, mode,
+                                          created))
+        finally:
+            os.close(sub)
 
 
 def _strangers(fd: int, path: str, trusted: set[int], course: str) -> list[str]:
