@@ -48,6 +48,11 @@ def describe(value: object) -> str:
     return name if module in ("builtins", "") else f"{module}.{name}"
 
 
+#: The NumPy scalar types an answer may hold (exact types: no subclass).
+_NUMPY_SCALARS = (np.bool_, np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint16,
+                  np.uint32, np.uint64, np.float16, np.float32, np.float64)
+
+
 def to_plain(value: object, *, where: str = "the answer", _depth: int = 0) -> object:
     """``value`` as plain JSON data, or :class:`AnswerTypeError` naming the offending part.
 
@@ -62,20 +67,9 @@ def to_plain(value: object, *, where: str = "the answer", _depth: int = 0) -> ob
     t = type(value)
     if value is None or t is bool:
         return value
-    if t is str:
-        if len(value) > MAX_TEXT:
-            raise AnswerTypeError(f"{where} is a text of {len(value)} characters, far too long")
-        return value
-    if t is int:
-        if abs(value) > 2**53:
-            raise AnswerTypeError(f"{where} is an integer too large to be an answer")
-        return value
-    if t is float:
-        if not math.isfinite(value):
-            raise AnswerTypeError(f"{where} is {value!r}, not a finite number")
-        return value
-    if t in (np.bool_, np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint16,
-             np.uint32, np.uint64, np.float16, np.float32, np.float64):
+    if t is str or t is int or t is float:
+        return _plain_atom(value, where)
+    if t in _NUMPY_SCALARS:
         return to_plain(value.item(), where=where, _depth=_depth + 1)
     if t is np.ndarray:
         if value.dtype.kind not in "biuf":
@@ -84,35 +78,53 @@ def to_plain(value: object, *, where: str = "the answer", _depth: int = 0) -> ob
         if value.size > MAX_ITEMS:
             raise AnswerTypeError(f"{where} has {value.size} entries, far too many")
         return to_plain(value.tolist(), where=where, _depth=_depth + 1)
-    if t is list or t is tuple:
+    if t is list or t is tuple or t is set or t is frozenset or t is dict:
         if len(value) > MAX_ITEMS:
             raise AnswerTypeError(f"{where} has {len(value)} items, far too many")
-        return [to_plain(v, where=f"{where}[{k}]", _depth=_depth + 1)
-                for k, v in enumerate(value)]
-    if t in (set, frozenset, dict) and len(value) > MAX_ITEMS:
-        raise AnswerTypeError(f"{where} has {len(value)} items, far too many")
-    if t is set or t is frozenset:
-        items = [to_plain(v, where=f"an item of {where}", _depth=_depth + 1) for v in value]
-        try:
-            return sorted(items, key=_sort_key)
-        except TypeError:
-            raise AnswerTypeError(f"{where} mixes items that cannot be ordered") from None
-    if t is dict:
-        out = {}
-        for k, v in dict.items(value):
-            if type(k) is str and len(k) <= MAX_TEXT:
-                key = k
-            elif type(k) is int:
-                key = str(k)
-            else:
-                raise AnswerTypeError(f"{where} has a key of type {describe(k)}; "
-                                      "use str or int keys")
-            out[key] = to_plain(v, where=f"{where}[{k!r}]", _depth=_depth + 1)
-        return out
+        return _plain_collection(value, where, _depth)
     raise AnswerTypeError(
         f"{where} is a {describe(value)}; the grader accepts only plain Python data "
         "(int, float, str, list, tuple, dict, set) or a plain numpy array"
     )
+
+
+def _plain_atom(value: str | int | float, where: str) -> str | int | float:
+    """An exact ``str``, ``int`` or ``float``, if within the bounds of an answer."""
+    t = type(value)
+    if t is str and len(value) > MAX_TEXT:
+        raise AnswerTypeError(f"{where} is a text of {len(value)} characters, far too long")
+    if t is int and abs(value) > 2**53:
+        raise AnswerTypeError(f"{where} is an integer too large to be an answer")
+    if t is float and not math.isfinite(value):
+        raise AnswerTypeError(f"{where} is {value!r}, not a finite number")
+    return value
+
+
+def _plain_collection(value: list | tuple | set | frozenset | dict, where: str,
+                      depth: int) -> list | dict:
+    """An exact list, tuple, set, frozenset or dict (of at most :data:`MAX_ITEMS`) with
+    its items made plain: sets sorted, dict keys as strings."""
+    t = type(value)
+    if t is list or t is tuple:
+        return [to_plain(v, where=f"{where}[{k}]", _depth=depth + 1)
+                for k, v in enumerate(value)]
+    if t is set or t is frozenset:
+        items = [to_plain(v, where=f"an item of {where}", _depth=depth + 1) for v in value]
+        try:
+            return sorted(items, key=_sort_key)
+        except TypeError:
+            raise AnswerTypeError(f"{where} mixes items that cannot be ordered") from None
+    out = {}
+    for k, v in dict.items(value):
+        if type(k) is str and len(k) <= MAX_TEXT:
+            key = k
+        elif type(k) is int:
+            key = str(k)
+        else:
+            raise AnswerTypeError(f"{where} has a key of type {describe(k)}; "
+                                  "use str or int keys")
+        out[key] = to_plain(v, where=f"{where}[{k!r}]", _depth=depth + 1)
+    return out
 
 
 def is_plain(value: object, _depth: int = 0) -> bool:
