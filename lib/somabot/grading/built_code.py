@@ -48,16 +48,15 @@ class BuiltCode(RuntimeError):
     """An answer built code from text, or called through ctypes, while graded."""
 
 
-def refuse_built_code() -> None:
-    """From now on, in this process, refuse code built from text (see the module doc).
-    Call it after the runner has compiled the answer cells and imported its setup."""
+def _honest_builds():
+    """The two checks that let an honest answer's builds through (see the module doc),
+    with everything they use taken now: ``file_holds(path, data, skip)``, the file at
+    ``path`` holds ``data`` (after ``skip`` bytes); ``dataclass_of_identifiers(frame)``,
+    the ``@dataclass`` being processed up the stack has only identifiers as fields."""
     read = io.open_code  # taken now: the student's code cannot swap what the hook reads
-    frame_of = sys._getframe
-    named = collections.namedtuple.__code__
-    create_fn = dataclasses._create_fn.__code__
     process_class = dataclasses._process_class.__code__
-    compile_bytecode = sys.modules["_frozen_importlib_external"]._compile_bytecode.__code__
     is_keyword = keyword.iskeyword
+    namespace_of = type.__dict__["__dict__"].__get__  # a class's own dict, whatever its type
 
     def file_holds(path, data, skip: int = 0) -> bool:
         if type(path) is not str or not path.startswith("/"):
@@ -67,8 +66,6 @@ def refuse_built_code() -> None:
                 return fh.read()[skip:] == bytes(data)
         except (OSError, TypeError, ValueError):
             return False
-
-    namespace_of = type.__dict__["__dict__"].__get__  # a class's own dict, whatever its type
 
     def dataclass_of_identifiers(frame) -> bool:
         while frame is not None:
@@ -81,6 +78,18 @@ def refuse_built_code() -> None:
                     type(n) is str and n.isidentifier() and not is_keyword(n) for n in fields)
             frame = frame.f_back
         return False
+
+    return file_holds, dataclass_of_identifiers
+
+
+def refuse_built_code() -> None:
+    """From now on, in this process, refuse code built from text (see the module doc).
+    Call it after the runner has compiled the answer cells and imported its setup."""
+    file_holds, dataclass_of_identifiers = _honest_builds()
+    frame_of = sys._getframe
+    named = collections.namedtuple.__code__
+    create_fn = dataclasses._create_fn.__code__
+    compile_bytecode = sys.modules["_frozen_importlib_external"]._compile_bytecode.__code__
 
     def hook(event: str, args: tuple) -> None:
         if event == "compile":
