@@ -233,7 +233,7 @@ class Sandbox:
                 os.close(status_r)
         events, rejected = parse_report(out)
         return RunOutcome(events, proc.returncode, how == "timeout", seconds,
-                       err.decode("utf-8", "replace"), rejected, how == "overflow", started)
+                          err.decode("utf-8", "replace"), rejected, how == "overflow", started)
 
     # --- the two ways to start the runner ------------------------------------------
 
