@@ -13,12 +13,11 @@ import argparse
 import importlib
 import sys
 
+from somabot.cli.common import EXIT_ERROR
 from somabot.errors import SomabotError
 
 #: Modules of ``somabot.cli`` that contribute subcommands, in help order.
 COMMAND_MODULES = ("rotation", "assembly", "robot", "pipeline", "course")
-
-EXIT_ERROR = 2
 
 
 class _Parser(argparse.ArgumentParser):

@@ -7,6 +7,9 @@ import json
 import sys
 from typing import Any
 
+#: The exit code of every refusal and error (``somabot.cli`` re-exports it).
+EXIT_ERROR = 2
+
 
 def seed(text: str) -> int:
     """An argparse type: a random seed, a whole number in 0..2**63-1 (checked before any
@@ -39,8 +42,6 @@ def emit_refusal(args: argparse.Namespace, data: Any, text: str, reason: str) ->
     """Print the answer as :func:`emit` does, then the one-line reason it is a "no" on
     stderr, and return the error exit code: a figure without a solution or a plan that
     cannot be built ends the same way in every command."""
-    from somabot.cli import EXIT_ERROR
-
     emit(args, data, text)
     sys.stderr.write(f"somabot: error: {reason}\n")
     return EXIT_ERROR
