@@ -101,3 +101,36 @@ def test_the_motion_heights_are_defined_once():
                     if isinstance(t, ast.Name) and t.id in names:
                         where.setdefault(t.id, []).append(str(path.relative_to(ROOT)))
     assert where == {n: ["robot/motions.py"] for n in names}
+
+
+#: The longest function the library keeps, ``def`` line to last line: one longer does
+#: more than one thing and is split into named steps.
+MAX_FUNCTION_LINES = 60
+
+#: The longest module of the grading package: a unit's questions past this are split.
+MAX_GRADING_MODULE_LINES = 500
+
+
+def _long_functions(sources, limit: int) -> list[str]:
+    return [f"{path.relative_to(ROOT)}:{n.lineno}: {n.name} ({n.end_lineno - n.lineno + 1})"
+            for path, tree in sources for n in ast.walk(tree)
+            if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef)
+            and n.end_lineno - n.lineno + 1 > limit]
+
+
+def test_the_length_rule_can_fail():
+    body = "\n".join(f"    x{i} = {i}" for i in range(60))
+    tree = ast.parse(f"def long():\n{body}\n\ndef short():\n    return 1\n")
+    assert _long_functions([(ROOT / "example.py", tree)], MAX_FUNCTION_LINES) == [
+        "example.py:1: long (61)"]
+
+
+def test_no_function_is_longer_than_sixty_lines():
+    assert _long_functions(_sources(), MAX_FUNCTION_LINES) == []
+
+
+def test_no_grading_module_is_longer_than_five_hundred_lines():
+    found = [f"{path.relative_to(ROOT)} ({n})" for path in sorted((ROOT / "grading").rglob("*.py"))
+             if (n := len(path.read_text(encoding="utf-8").splitlines()))
+             > MAX_GRADING_MODULE_LINES]
+    assert found == []

@@ -152,6 +152,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     commands = course.add_subparsers(dest="course_command", metavar="COMMAND",
                                      parser_class=type(course))
     commands.required = True
+    for add in (_register_autograde, _register_exchange, _register_export,
+                _register_similarity):
+        add(commands)
+
+
+def _register_autograde(commands: argparse._SubParsersAction) -> None:
     p = commands.add_parser(
         "autograde", help="grade every collected submission in parallel on Dask",
         description="Grade every collected submission (submitted/<student>/<assignment>/) "
@@ -186,6 +192,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_json_flag(p)
     p.set_defaults(func=_autograde)
 
+
+def _register_exchange(commands: argparse._SubParsersAction) -> None:
     p = commands.add_parser(
         "exchange", help="lay out nbgrader's exchange so no student can rename or forge it",
         description="Create or repair, as root, nbgrader's file-system exchange of one "
@@ -203,8 +211,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "(inbound 1753, group GROUP)")
     add_json_flag(p)
     p.set_defaults(func=_exchange)
-    _register_export(commands)
 
+
+def _register_similarity(commands: argparse._SubParsersAction) -> None:
     p = commands.add_parser(
         "similarity", help="how alike the answers are: pairs, known sources, code as text",
         description="Compare every collected submission's answer cells with the same cell "

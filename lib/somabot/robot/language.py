@@ -244,51 +244,70 @@ def parse_line(
                 f"{positions[pos.name].line}: {text!r}"
             )
         return pos
-    if word in ("MOVE", "MOVEL"):
-        if len(words) not in (2, 3):
-            raise ProgramError(
-                f"line {lineno}: {word} takes a position name and an optional duration "
-                f"in seconds: {text!r}"
-            )
-        name = _check_name(words[1], lineno, text)
-        if name not in positions and name != "HOME":
-            raise ProgramError(
-                f"line {lineno}: undefined position {words[1]!r} (define it with DEFPOS "
-                f"before use): {text!r}"
-            )
-        dur = None
-        if len(words) == 3:
-            dur = _number(words[2], "the duration", lineno, text)
-            if dur <= 0:
-                raise ProgramError(f"line {lineno}: the duration must be positive: {text!r}")
-        return Move(name, word == "MOVEL", dur, lineno)
-    if word == "OPEN":
-        if len(words) > 2:
-            raise ProgramError(f"line {lineno}: OPEN takes at most a width in mm: {text!r}")
-        width = kinematics.GRIPPER_MAX
-        if len(words) == 2 and words[1].upper() != "GRIPPER":
-            width = _number(words[1], "the opening", lineno, text)
-            if not 0 < width <= kinematics.GRIPPER_MAX:
-                raise ProgramError(
-                    f"line {lineno}: the opening must be in 0..{kinematics.GRIPPER_MAX:g}"
-                    f" mm, got {width:g}: {text!r}"
-                )
-        return Open(width, lineno)
-    if word == "CLOSE":
-        if len(words) > 2 or (len(words) == 2 and words[1].upper() != "GRIPPER"):
-            raise ProgramError(f"line {lineno}: CLOSE takes no argument: {text!r}")
-        return Close(lineno)
-    if word == "DELAY":
-        if len(words) != 2:
-            raise ProgramError(f"line {lineno}: DELAY takes one time in seconds: {text!r}")
-        secs = _number(words[1], "the delay", lineno, text)
-        if secs < 0:
-            raise ProgramError(f"line {lineno}: a delay cannot be negative: {text!r}")
-        return Delay(secs, lineno)
+    if word in _STATEMENTS:
+        return _STATEMENTS[word](word, words, lineno, text, positions)
     raise ProgramError(
         f"line {lineno}: unknown command {words[0]!r} (expected DEFPOS, MOVE, MOVEL, "
         f"OPEN, CLOSE or DELAY): {text!r}"
     )
+
+
+def _parse_move(word: str, words: list[str], lineno: int, text: str,
+                positions: dict[str, Position]) -> Move:
+    if len(words) not in (2, 3):
+        raise ProgramError(
+            f"line {lineno}: {word} takes a position name and an optional duration "
+            f"in seconds: {text!r}"
+        )
+    name = _check_name(words[1], lineno, text)
+    if name not in positions and name != "HOME":
+        raise ProgramError(
+            f"line {lineno}: undefined position {words[1]!r} (define it with DEFPOS "
+            f"before use): {text!r}"
+        )
+    dur = None
+    if len(words) == 3:
+        dur = _number(words[2], "the duration", lineno, text)
+        if dur <= 0:
+            raise ProgramError(f"line {lineno}: the duration must be positive: {text!r}")
+    return Move(name, word == "MOVEL", dur, lineno)
+
+
+def _parse_open(word: str, words: list[str], lineno: int, text: str,
+                positions: dict[str, Position]) -> Open:
+    if len(words) > 2:
+        raise ProgramError(f"line {lineno}: OPEN takes at most a width in mm: {text!r}")
+    width = kinematics.GRIPPER_MAX
+    if len(words) == 2 and words[1].upper() != "GRIPPER":
+        width = _number(words[1], "the opening", lineno, text)
+        if not 0 < width <= kinematics.GRIPPER_MAX:
+            raise ProgramError(
+                f"line {lineno}: the opening must be in 0..{kinematics.GRIPPER_MAX:g}"
+                f" mm, got {width:g}: {text!r}"
+            )
+    return Open(width, lineno)
+
+
+def _parse_close(word: str, words: list[str], lineno: int, text: str,
+                 positions: dict[str, Position]) -> Close:
+    if len(words) > 2 or (len(words) == 2 and words[1].upper() != "GRIPPER"):
+        raise ProgramError(f"line {lineno}: CLOSE takes no argument: {text!r}")
+    return Close(lineno)
+
+
+def _parse_delay(word: str, words: list[str], lineno: int, text: str,
+                 positions: dict[str, Position]) -> Delay:
+    if len(words) != 2:
+        raise ProgramError(f"line {lineno}: DELAY takes one time in seconds: {text!r}")
+    secs = _number(words[1], "the delay", lineno, text)
+    if secs < 0:
+        raise ProgramError(f"line {lineno}: a delay cannot be negative: {text!r}")
+    return Delay(secs, lineno)
+
+
+#: The statement after each command word (``DEFPOS`` defines a position instead).
+_STATEMENTS = {"MOVE": _parse_move, "MOVEL": _parse_move, "OPEN": _parse_open,
+               "CLOSE": _parse_close, "DELAY": _parse_delay}
 
 
 def load(path: str | Path) -> Program:
