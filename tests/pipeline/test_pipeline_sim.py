@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from kit import delivered_in
 
+from somabot import workcell
 from somabot.assembly.figures import builtin_figure, figure_names, load_figure
 from somabot.errors import PlanError
 from somabot.pipeline import execute, workspace
@@ -113,7 +114,7 @@ def test_checkpoints_follow_the_plan(cube_plan):
     site = workspace.assembly_origin(cube_plan.plan.cells)
     for part, cp in last.items():
         mins = np.min(np.array(sorted(cube_plan.plan.parts[part])), axis=0)
-        assert np.allclose(cp.origin, np.asarray(site) + mins * workspace.UNIT)
+        assert np.allclose(cp.origin, np.asarray(site) + mins * workcell.UNIT)
 
 
 @pytest.mark.parametrize("name, reason", [

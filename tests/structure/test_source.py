@@ -134,3 +134,35 @@ def test_no_grading_module_is_longer_than_five_hundred_lines():
              if (n := len(path.read_text(encoding="utf-8").splitlines()))
              > MAX_GRADING_MODULE_LINES]
     assert found == []
+
+
+def _unit_aliases(sources) -> list[str]:
+    """Second names of the cube's edge: a module-level ``NAME = <x>.UNIT``, a read of it
+    through another module (``workspace.UNIT``), or one of its former names."""
+    found = []
+    for path, tree in sources:
+        where = path.relative_to(ROOT)
+        for node in tree.body:
+            if isinstance(node, ast.Assign | ast.AnnAssign) and node.value is not None:
+                v = node.value
+                if (isinstance(v, ast.Attribute) and v.attr == "UNIT") or (
+                        isinstance(v, ast.Name) and v.id == "UNIT"):
+                    found.append(f"{where}:{node.lineno}: {ast.unparse(node)}")
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Attribute) and node.attr == "UNIT"
+                    and not (isinstance(node.value, ast.Name) and node.value.id == "workcell")):
+                found.append(f"{where}:{node.lineno}: {ast.unparse(node)}")
+            elif isinstance(node, ast.Name) and node.id in ("DEFAULT_UNIT_MM", "UNIT_MM"):
+                found.append(f"{where}:{node.lineno}: {node.id}")
+    return sorted(set(found))
+
+
+def test_the_unit_alias_rule_can_fail():
+    tree = ast.parse("UNIT_MM = workcell.UNIT\nx = 2 * workspace.UNIT\ny = 3 * workcell.UNIT\n")
+    assert _unit_aliases([(ROOT / "m.py", tree)]) == [
+        "m.py:1: UNIT_MM", "m.py:1: UNIT_MM = workcell.UNIT", "m.py:2: workspace.UNIT"]
+
+
+def test_the_unit_cube_has_one_name():
+    # The edge of a unit cube is somabot.workcell.UNIT, used by that name everywhere.
+    assert _unit_aliases(_sources()) == []

@@ -8,7 +8,7 @@ import pytest
 
 from somabot import workcell
 from somabot.assembly import grasp
-from somabot.pipeline import execute, workspace
+from somabot.pipeline import execute
 from somabot.robot import kinematics
 from somabot.sim import rotate, run, scene
 
@@ -44,7 +44,7 @@ def test_no_module_restates_a_workcell_number():
 
 
 def test_the_modules_use_the_workcell_values():
-    assert grasp.DEFAULT_UNIT_MM == workspace.UNIT == scene.Scene().unit == workcell.UNIT
+    assert scene.Scene().unit == workcell.UNIT
     assert grasp.DEFAULT_SPREAD_MM == kinematics.GRIPPER_MAX == workcell.SPREAD_MM
     assert (rotate.ANGLE_TOLERANCE_DEG, rotate.POSITION_TOLERANCE_MM) == (
         workcell.CODE_ANGLE_TOLERANCE_DEG, workcell.CODE_POSITION_TOLERANCE_MM)

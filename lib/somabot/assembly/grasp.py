@@ -32,8 +32,8 @@ from somabot.assembly.figures import Plan
 from somabot.assembly.pieces import Cell
 from somabot.errors import InputError
 
-#: Unit cube edge (mm) and the gripper's maximal spread (mm) of the work cell.
-DEFAULT_UNIT_MM = workcell.UNIT
+#: The gripper's maximal spread (mm) of the work cell (the cube's edge is
+#: :data:`somabot.workcell.UNIT`).
 DEFAULT_SPREAD_MM = workcell.SPREAD_MM
 
 Square = tuple[int, int]
@@ -104,7 +104,7 @@ class GraspScan:
         return "\n".join("".join(sym[int(v)] for v in row) for row in self.matrix)
 
 
-def max_run_length(unit: float = DEFAULT_UNIT_MM, spread: float = DEFAULT_SPREAD_MM) -> int:
+def max_run_length(unit: float = workcell.UNIT, spread: float = DEFAULT_SPREAD_MM) -> int:
     """The longest run the gripper can span: the largest n with n x unit < spread."""
     if not (unit > 0 and spread > 0) or not np.isfinite(unit) or not np.isfinite(spread):
         raise InputError(f"unit and spread must be positive numbers (got {unit}, {spread})")
@@ -163,7 +163,7 @@ def candidate_runs(part_cells: Iterable[Cell], placed_cells: Iterable[Cell],
 
 
 def scan_grasp(part_cells: Iterable[Cell], placed_cells: Iterable[Cell] = (), *,
-               part: str = "?", unit: float = DEFAULT_UNIT_MM,
+               part: str = "?", unit: float = workcell.UNIT,
                spread: float = DEFAULT_SPREAD_MM) -> GraspScan:
     """Scan one part's grasp positions given the cells of the parts placed before it."""
     part_cells = frozenset(part_cells)
@@ -213,7 +213,7 @@ def choose_grasp(candidates: Sequence[GraspCandidate], part_cells: Iterable[Cell
 
 
 def scan_plan(parts: Mapping[str, Iterable[Cell]] | Plan, sequence: Sequence[str], *,
-              unit: float = DEFAULT_UNIT_MM, spread: float = DEFAULT_SPREAD_MM
+              unit: float = workcell.UNIT, spread: float = DEFAULT_SPREAD_MM
               ) -> list[GraspScan]:
     """The grasp scan of every part in ``sequence`` order, each after those before it."""
     if isinstance(parts, Plan):

@@ -29,7 +29,6 @@ from somabot.assembly.exact_cover import Solution, SomaProblem
 from somabot.assembly.figures import Figure, Plan, format_plan
 from somabot.assembly.grasp import (
     DEFAULT_SPREAD_MM,
-    DEFAULT_UNIT_MM,
     has_grasp,
     max_run_length,
     projections,
@@ -45,6 +44,7 @@ from somabot.assembly.order import (
 )
 from somabot.assembly.pieces import PIECE_LETTERS, Cell, Shape
 from somabot.errors import PlanError
+from somabot.workcell import UNIT
 
 #: Partial assemblies the exhaustive order search may visit (a Soma plan has at most 128).
 MAX_SEARCH_STATES = 20_000
@@ -73,7 +73,7 @@ def _may_be_buildable(parts: Mapping[str, Shape], graph: nx.DiGraph, max_len: in
     return True
 
 
-def robot_sequence(parts: Mapping[str, Shape] | Plan, *, unit: float = DEFAULT_UNIT_MM,
+def robot_sequence(parts: Mapping[str, Shape] | Plan, *, unit: float = UNIT,
                    spread: float = DEFAULT_SPREAD_MM,
                    max_states: int = MAX_SEARCH_STATES,
                    grasped: Callable[[str, set[Cell]], bool] | None = None
@@ -133,7 +133,7 @@ def robot_sequence(parts: Mapping[str, Shape] | Plan, *, unit: float = DEFAULT_U
     return list(sequence) if extend(0, set()) else None
 
 
-def plan_order(plan: Plan, *, unit: float = DEFAULT_UNIT_MM,
+def plan_order(plan: Plan, *, unit: float = UNIT,
                spread: float = DEFAULT_SPREAD_MM) -> AssemblyOrder:
     """The paper's algorithm on a plan, choosing among terminal vertices so that the
     robot can support and grasp each part when such a sequence exists; otherwise the
@@ -167,7 +167,7 @@ def placements_json(parts: Mapping[str, Shape]) -> dict[str, list[list[int]]]:
             for p in parts}
 
 
-def plan_report(plan: Plan, sequence: Sequence[str], *, unit: float = DEFAULT_UNIT_MM,
+def plan_report(plan: Plan, sequence: Sequence[str], *, unit: float = UNIT,
                 spread: float = DEFAULT_SPREAD_MM) -> dict:
     """Placements, order, support and grasps of one plan in a given sequence, as JSON.
 
@@ -189,7 +189,7 @@ def plan_report(plan: Plan, sequence: Sequence[str], *, unit: float = DEFAULT_UN
     }
 
 
-def plan_figure(figure: Figure, *, unit: float = DEFAULT_UNIT_MM,
+def plan_figure(figure: Figure, *, unit: float = UNIT,
                 spread: float = DEFAULT_SPREAD_MM) -> dict:
     """Solve a figure and pick a robot-assemblable solution.
 
@@ -236,7 +236,7 @@ def plan_figure(figure: Figure, *, unit: float = DEFAULT_UNIT_MM,
     return {**head, **plan_report(plan, seq, unit=unit, spread=spread)}
 
 
-def count_assemblable(figure: Figure, *, unit: float = DEFAULT_UNIT_MM,
+def count_assemblable(figure: Figure, *, unit: float = UNIT,
                       spread: float = DEFAULT_SPREAD_MM) -> tuple[int, int]:
     """(solutions, robot-assemblable solutions) of a figure, without raising."""
     try:

@@ -19,7 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-from somabot.assembly.grasp import DEFAULT_SPREAD_MM, DEFAULT_UNIT_MM
+from somabot.assembly.grasp import DEFAULT_SPREAD_MM
 from somabot.cli.common import (
     add_json_flag,
     check_output,
@@ -29,6 +29,7 @@ from somabot.cli.common import (
     write_output,
 )
 from somabot.errors import InputError, NoBuildablePlan
+from somabot.workcell import UNIT
 
 #: Exit code when the simulation ran but the assembly failed its check.
 EXIT_FAILED = 1
@@ -47,8 +48,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "part's start pose) to FILE, for 'somabot run PROGRAM --scene FILE'")
     p.add_argument("--force", action="store_true", help="replace FILE even if somabot did "
                                                         "not write it")
-    p.add_argument("--unit", type=float, default=DEFAULT_UNIT_MM,
-                   help=f"edge of a unit cube in mm ({DEFAULT_UNIT_MM:g}; the robot program "
+    p.add_argument("--unit", type=float, default=UNIT,
+                   help=f"edge of a unit cube in mm ({UNIT:g}; the robot program "
                         "needs the workcell's)")
     p.add_argument("--spread", type=float, default=DEFAULT_SPREAD_MM,
                    help=f"largest gripper opening in mm ({DEFAULT_SPREAD_MM:g})")
@@ -126,7 +127,7 @@ def scene_text(ap) -> str:
     return json.dumps({"comment": comment} | tray_scene(ap).to_dict(), indent=1) + "\n"
 
 
-def _assembly_plan(spec: str, unit: float = DEFAULT_UNIT_MM, spread: float = DEFAULT_SPREAD_MM):
+def _assembly_plan(spec: str, unit: float = UNIT, spread: float = DEFAULT_SPREAD_MM):
     """A plan file is built as drawn or refused with every reason; a bare figure is
     solved (:func:`somabot.pipeline.plan.plan_of`)."""
     from somabot.assembly.figures import load_figure
@@ -152,7 +153,7 @@ def _no_plan(args: argparse.Namespace, exc) -> int:
 
 
 def _is_workcell(args) -> bool:
-    return (args.unit, args.spread) == (DEFAULT_UNIT_MM, DEFAULT_SPREAD_MM)
+    return (args.unit, args.spread) == (UNIT, DEFAULT_SPREAD_MM)
 
 
 def cmd_plan(args: argparse.Namespace) -> int:

@@ -50,7 +50,7 @@ def marked_position(piece: str, pose: int, origin) -> np.ndarray:
     ref = np.array(sorted(PIECES[piece]))
     rotated = ref @ orientation(pose).matrix
     local = np.array(marked_cell(piece)) @ orientation(pose).matrix - rotated.min(axis=0)
-    return np.asarray(origin) + local * workspace.UNIT
+    return np.asarray(origin) + local * workcell.UNIT
 
 
 def pedestal_fixture() -> Fixture:
@@ -107,7 +107,7 @@ def check_piece(ap: AssemblyPlan, piece: str, position, quat) -> PieceCheck:
     """Compare a piece's measured pose with its place in the plan (up to its symmetry)."""
     placed = np.array(sorted(ap.plan.parts[piece]))
     site = workspace.assembly_origin(ap.plan.cells)
-    origin = np.asarray(site) + placed.min(axis=0) * workspace.UNIT
+    origin = np.asarray(site) + placed.min(axis=0) * workcell.UNIT
     measured = from_quaternion(quat)
     best = None
     for pose in equivalent_orientations(sorted(PIECES[piece]), ap.orientations[piece]):

@@ -40,7 +40,6 @@ from somabot.errors import NoBuildablePlan, PlanError
 from somabot.pipeline import workspace
 from somabot.pipeline.reorient import (
     SPREAD_MM,
-    UNIT_MM,
     PartRoute,
     is_supported,
     orientation_of,
@@ -49,6 +48,7 @@ from somabot.pipeline.reorient import (
 )
 from somabot.rotation.objects import normalize
 from somabot.rotation.routes import DEFAULT_COST, CostModel
+from somabot.workcell import UNIT
 
 
 @cache
@@ -81,7 +81,7 @@ def _turn_fits(piece: str, route: PartRoute, cells, candidates: set) -> bool:
 
 
 def choose_routes(solution: dict, sequence, cost: CostModel = DEFAULT_COST, *,
-                  unit: float = UNIT_MM, spread: float = SPREAD_MM
+                  unit: float = UNIT, spread: float = SPREAD_MM
                   ) -> dict[str, PartRoute | None]:
     """Each part's route from the tray, placed in ``sequence``: the first of its
     options (:func:`somabot.pipeline.reorient.route_options`) that works there -- a
@@ -176,7 +176,7 @@ def _last_turn_fits(piece: str, cells, placed, options, max_len: int) -> bool:
 
 
 def reachable_order(solution: dict, sequence, cost: CostModel = DEFAULT_COST, *,
-                    unit: float = UNIT_MM, spread: float = SPREAD_MM) -> list | None:
+                    unit: float = UNIT, spread: float = SPREAD_MM) -> list | None:
     """A robot sequence in which every part of the solution can be brought from the tray
     into its place: ``sequence`` (a robot sequence of the solution) if it serves, else
     one searched for with each part that needs a last turn placed where the turn's grasp
@@ -208,7 +208,7 @@ def reachable_order(solution: dict, sequence, cost: CostModel = DEFAULT_COST, *,
 
 
 def solution_verdicts(figure: Figure, cost: CostModel = DEFAULT_COST, *,
-                      unit: float = UNIT_MM, spread: float = SPREAD_MM):
+                      unit: float = UNIT, spread: float = SPREAD_MM):
     """One walk over every solution of a figure with one verdict each: ``BUILDABLE``, or
     the first reason it is not -- ``NOT_ASSEMBLABLE`` (a cycle, a part that would hang or
     cannot be grasped: no robot sequence), ``UNREACHABLE`` (a part's pose cannot be
@@ -274,7 +274,7 @@ def _label(problem, solution: dict) -> bytes:
 
 
 def plan_assembly(figure: Figure, cost: CostModel = DEFAULT_COST, *,
-                  unit: float = UNIT_MM, spread: float = SPREAD_MM) -> AssemblyPlan:
+                  unit: float = UNIT, spread: float = SPREAD_MM) -> AssemblyPlan:
     """The first buildable solution of a Soma figure (in the solver's plain search
     order, as :func:`somabot.assembly.exact_cover.iter_solutions` gives them), with counts
     over all solutions; counts, choice and refusal all come from one walk
@@ -329,7 +329,7 @@ def plan_assembly(figure: Figure, cost: CostModel = DEFAULT_COST, *,
     return AssemblyPlan(figure.name, plan, tuple(sequence), poses, routes, report, counts)
 
 
-def plan_of(figure: Figure, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT_MM,
+def plan_of(figure: Figure, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT,
             spread: float = SPREAD_MM) -> AssemblyPlan:
     """The robot's plan of what a figure file says: a plan (cells labelled by piece) is
     built as drawn or refused with every reason (:func:`plan_for`), never re-solved; only
@@ -341,7 +341,7 @@ def plan_of(figure: Figure, cost: CostModel = DEFAULT_COST, *, unit: float = UNI
                     unlabelled=unlabelled)
 
 
-def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT_MM,
+def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT,
              spread: float = SPREAD_MM, unlabelled=()) -> AssemblyPlan:
     """The robot's plan for a given assembly plan (e.g. one made by hand), built as drawn:
     its order, routes and grasps. Raises :class:`PlanError` listing every reason the

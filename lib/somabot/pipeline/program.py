@@ -55,8 +55,8 @@ from somabot.robot.motions import (
 from somabot.robot.rotate import wrist_angles
 from somabot.rotation.gripper import code_manipulation
 from somabot.rotation.objects import normalize
+from somabot.workcell import UNIT
 
-UNIT = workspace.UNIT
 #: Extra height (mm) above everything for carrying a part.
 LIFT_MARGIN = 40.0
 #: Where a horizontal gripper turns to or from vertical: this far (mm) behind its

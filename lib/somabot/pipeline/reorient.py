@@ -53,11 +53,10 @@ from somabot.rotation.table1 import apply
 
 Cell = tuple[int, int, int]
 
-#: Gripper: largest opening (mm) and the edge of a unit cube (mm) of the workcell, and
-#: so the longest run of cubes the fingers can close across.
+#: Gripper: largest opening (mm) of the workcell, and so, with its unit cubes, the
+#: longest run of cubes the fingers can close across.
 SPREAD_MM = workcell.SPREAD_MM
-UNIT_MM = workcell.UNIT
-MAX_RUN = max_run_length(UNIT_MM, SPREAD_MM)
+MAX_RUN = max_run_length(workcell.UNIT, SPREAD_MM)
 #: The centre of mass must lie this far (in units) inside the footprint's hull.
 STABILITY_MARGIN = 0.05
 #: Largest lever (units) of a grip for a code that pitches or rolls the part sideways;

@@ -31,8 +31,7 @@ from dataclasses import dataclass
 
 from somabot import workcell
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES
-
-UNIT = workcell.UNIT
+from somabot.workcell import UNIT
 
 #: Tray slots: piece -> (base angle deg, radius mm): one arc at 350 mm, 16 deg (98 mm)
 #: apart. A part picked at the table must lie within ~300-400 mm of the base: nearer,

@@ -112,10 +112,11 @@ def _assembled(run: AssemblyRun) -> str:
     overview shows it a few dozen pixels wide)."""
     from somabot.pipeline import workspace
     from somabot.sim.render import still
+    from somabot.workcell import UNIT
 
     cells = run.plan.plan.cells
     site = workspace.assembly_origin(cells)
-    centre = [site[i] + (max(c[i] for c in cells) / 2) * workspace.UNIT for i in range(3)]
+    centre = [site[i] + (max(c[i] for c in cells) / 2) * UNIT for i in range(3)]
     try:
         # 45 deg down: at MuJoCo's default 30 the top of the picture looked past the
         # table's edge into the black beyond it.

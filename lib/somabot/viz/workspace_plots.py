@@ -11,6 +11,7 @@ from somabot.assembly.pieces import PIECE_LETTERS, PIECES
 from somabot.pipeline import workspace
 from somabot.pipeline.execute import COLOURS, pedestal_fixture
 from somabot.pipeline.reorient import posed
+from somabot.workcell import UNIT
 
 
 def plot_workspace(figure_cells=None, tray_poses=None) -> Figure:
@@ -22,7 +23,7 @@ def plot_workspace(figure_cells=None, tray_poses=None) -> Figure:
     tray_poses = tray_poses or {}
     if figure_cells is None:
         figure_cells = [(x, y, 0) for x in range(3) for y in range(3)]
-    u = workspace.UNIT
+    u = UNIT
     fig = Figure(figsize=(7, 7.4))
     ax = fig.add_subplot()
     ax.add_patch(Wedge((0, 0), 400, -155, 155, width=100, color="#eef3f8", zorder=0,
