@@ -23,7 +23,7 @@ ROOT = Path(somabot.__file__).parent
 #: The library's layers, bottom first: a module may import only from its own layer
 #: or the layers below it.
 LAYERS = ("errors", "frozen", "files", "workcell", "rotation", "assembly", "robot", "sim",
-          "pipeline", "viz", "grading", "cli")
+          "pipeline", "progress", "viz", "grading", "cli")
 
 
 def _modules(root: Path) -> dict[str, Path]:

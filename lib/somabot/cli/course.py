@@ -62,9 +62,8 @@ def _autograde(args: argparse.Namespace) -> int:
     if args.scheduler is not None:
         external = ExternalCluster(args.scheduler, *tls, insecure=args.insecure)
         external.security()  # bad credentials: one line before any work
-    progress = None
-    if not args.json and sys.stdout.isatty():
-        progress = class_report.ProgressBar(sys.stdout)
+    # drawn on a terminal only (a pipe or a log gets the summary alone)
+    progress = None if args.json else class_report.ProgressBar(sys.stdout)
     report = classroom.grade_class(
         args.course, args.assignment, workers=args.workers, external=external,
         force=args.force, unsafe=args.unsafe, seed=args.seed, timeout=args.timeout,

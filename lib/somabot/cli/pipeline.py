@@ -29,6 +29,7 @@ from somabot.cli.common import (
     write_output,
 )
 from somabot.errors import InputError, NoBuildablePlan
+from somabot.progress import LiveProgress
 from somabot.workcell import UNIT
 
 #: Exit code when the simulation ran but the assembly failed its check.
@@ -78,40 +79,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _progress(text: str) -> None:
     sys.stderr.write(f"somabot: {text}\n")
     sys.stderr.flush()
-
-
-class LiveProgress:
-    """One self-updating line on a terminal while MuJoCo runs: which part (k of n) and
-    step, simulated seconds so far and in all, and the wall time left at the pace so far.
-
-    It writes only when ``stream`` is a terminal and ``enabled`` (not with ``--json``):
-    piped or logged output gets nothing but the usual lines."""
-
-    def __init__(self, sequence, stream=None, *, enabled: bool = True) -> None:
-        self.stream = stream if stream is not None else sys.stderr
-        self.sequence = tuple(sequence)
-        isatty = getattr(self.stream, "isatty", None)
-        self.live = enabled and bool(isatty and isatty())
-        self.t0 = time.perf_counter()
-        self.width = 0
-
-    def __call__(self, t: float, total: float, step: str | None) -> None:
-        if not self.live:
-            return
-        from somabot.pipeline.execute import progress_text
-
-        text = "somabot: " + progress_text(self.sequence, t, total, step,
-                                           time.perf_counter() - self.t0)
-        pad = max(0, self.width - len(text))
-        self.width = len(text)
-        self.stream.write("\r" + text + " " * pad)
-        self.stream.flush()
-
-    def done(self) -> None:
-        """End the live line so that what follows starts on a fresh one."""
-        if self.live and self.width:
-            self.stream.write("\r" + " " * self.width + "\r")
-            self.stream.flush()
 
 
 def scene_text(ap) -> str:
@@ -221,7 +188,7 @@ def _simulate(args, figure: str, seed=None):
               f"{sum(len(r.steps) for r in ap.routes.values())} re-orientations; "
               "simulating in MuJoCo ...")
     perturb = Perturbation() if seed is not None else None
-    live = LiveProgress(ap.sequence, enabled=not getattr(args, "json", False))
+    live = LiveProgress(ap.sequence, sys.stderr, enabled=not getattr(args, "json", False))
     try:
         run = simulate(ap, seed=seed, perturb=perturb, progress=live)
     finally:

@@ -100,12 +100,15 @@ def report_json(report: Report) -> str:
 
 
 class ProgressBar:
-    """One line on a terminal, redrawn: done/total, failures, time left (estimated
-    from the pace so far)."""
+    """The class run's progress line on a terminal (:class:`somabot.progress.Line`):
+    a bar, done/total, failures, time left (from the pace of the graded ones so far);
+    kept when the run ends. Nothing is drawn if ``stream`` is no terminal."""
 
     def __init__(self, stream: io.TextIOBase = sys.stdout, width: int = 30) -> None:
-        self.stream = stream
-        self.width = width
+        from somabot.progress import Line
+
+        self.line = Line(stream, every=0.0, leave=True, ascii=".#",
+                         bar_format=f"[{{bar:{width}}}] {{n_fmt}}/{{total_fmt}}{{desc}}")
         self.began = time.perf_counter()
         self.first: int | None = None
         self.failed = 0
@@ -125,11 +128,10 @@ class ProgressBar:
             eta = "starting the workers" if outcome is None else "estimating time left"
         else:
             eta = f"done in {_clock(now - self.began)}"
-        fill = int(self.width * done / total)
-        line = (f"\r[{'#' * fill}{'.' * (self.width - fill)}] {done}/{total}"
-                f"{f', {self.failed} not graded' if self.failed else ''}, {eta}  ")
-        self.stream.write(line + ("\n" if not left else ""))
-        self.stream.flush()
+        failed = f", {self.failed} not graded" if self.failed else ""
+        self.line.show(done, f"{failed}, {eta}", total=total, force=True)
+        if not left:
+            self.line.close()
 
 
 def _clock(seconds: float) -> str:

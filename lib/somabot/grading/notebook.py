@@ -1,6 +1,8 @@
 """Small helpers the course notebooks share: showing figures, knowing when nbgrader is
 running the notebook (then heavy pictures and viewers are skipped -- checks never), and
-cells that use a student's answer without stopping *Run All* when it is wrong.
+cells that use a student's answer without stopping *Run All* when it is wrong. A
+simulation's progress in a notebook is :class:`somabot.progress.LiveProgress`, which the
+notebooks import from here: ``simulate(plan, progress=LiveProgress(plan.sequence))``.
 """
 
 from __future__ import annotations
@@ -8,7 +10,8 @@ from __future__ import annotations
 import io
 import math
 import os
-import time
+
+from somabot.progress import LiveProgress  # noqa: F401 - the notebooks import it from here
 
 
 def grading_mode() -> str | None:
@@ -77,37 +80,6 @@ def show_run(result, *, height: int = 420, marks: dict | None = None) -> None:
     display({"text/html": frame,
              "text/plain": f"[3D replay of the run: {result.sim_seconds:.0f} s of robot time"
                            f"{note}]"}, raw=True)
-
-
-class LiveProgress:
-    """A simulation's progress in a notebook: one output line that updates itself (part
-    k of n and the whole step, simulated seconds, time left), at most twice a second,
-    and at the end how long it took. Pass it as
-    ``simulate(plan, progress=LiveProgress(plan.sequence))``; it shows nothing while
-    nbgrader runs."""
-
-    def __init__(self, sequence, *, every: float = 0.5) -> None:
-        self.sequence = tuple(sequence)
-        self.every = every
-        self.t0 = time.perf_counter()
-        self.shown = -float("inf")
-        self.handle = None
-
-    def __call__(self, t: float, total: float, step: str | None) -> None:
-        now = time.perf_counter()
-        if grading_mode() or (now - self.shown < self.every and t < total):
-            return
-        from IPython.display import display
-
-        from somabot.pipeline.execute import progress_text
-
-        self.shown = now
-        text = {"text/plain": progress_text(self.sequence, t, total, step, now - self.t0,
-                                            width=None)}
-        if self.handle is None:
-            self.handle = display(text, raw=True, display_id=True)
-        else:
-            self.handle.update(text, raw=True)
 
 
 class using_answer:  # noqa: N801 - used as a statement: ``with using_answer("x"):``
