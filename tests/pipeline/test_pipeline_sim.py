@@ -25,7 +25,8 @@ def cube_plan():
     return plan_assembly(builtin_figure("cube"))
 
 
-#: The built-in figures no robot plan exists for (README, "What the robot cannot build").
+#: The built-in figures no robot plan exists for (README, "What the robot builds":
+#: "Truly impossible for this arm").
 IMPOSSIBLE = {"arch", "dog", "eiffel"}
 BUILDABLE = [n for n in figure_names() if n not in IMPOSSIBLE]
 HERE = Path(__file__).parent
