@@ -8,11 +8,13 @@ use ``graded``). Every other file is a group of its own, so its module fixtures 
 made once too. The big groups are queued first, so the short files fill in beside them.
 
 The fast lane, ``python -m pytest -n 2 -m "not slow"``, leaves out the long physics runs
-(marked ``slow`` where they are) and every file of :data:`SLOW_FILES` (a hub, a book
-build, nbgrader runs of a class, the mutation test): the library, the CLI and the
-grader's unit tests. Hypothesis runs its ``ci`` profile unless ``HYPOTHESIS_PROFILE``
-names another: derandomized (the same examples on every machine and run) and without
-a per-example deadline (a shared machine's load is not a failure).
+(marked ``slow`` in their own files; nothing here shortens a simulation), the shared
+groups above (the hub, the book, the graded runs) and every file of :data:`SLOW_FILES`
+(every notebook executed, JupyterLab in a browser, a class's exchange, cluster or
+similarity report, hundreds of sandboxes, the mutation test): what is left is the
+library, the CLI and the grader's unit tests. Hypothesis runs its ``ci`` profile unless
+``HYPOTHESIS_PROFILE`` names another: derandomized (the same examples on every machine
+and run) and without a per-example deadline (a shared machine's load is not a failure).
 """
 
 import os
