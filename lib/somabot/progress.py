@@ -3,12 +3,12 @@
 On a terminal the line is rewritten after a carriage return (and cleared, or kept, at
 the end); in a Jupyter notebook it is one output that updates itself. Nothing is shown
 when the output goes to a file or a pipe, or while nbgrader runs a notebook (it sets
-``NBGRADER_EXECUTION``, as :func:`somabot.grading.notebook.grading_mode` reads it):
+``NBGRADER_EXECUTION``, as ``somabot.grading.notebook.grading_mode`` reads it):
 logs and graded notebooks stay short.
 
 :class:`LiveProgress` is a simulation's (``simulate(plan, progress=LiveProgress(
 plan.sequence))`` in a notebook, ``somabot simulate`` on a terminal); :class:`Line`
-draws it and the class-grading bar (:class:`somabot.grading.class_report.ProgressBar`).
+draws it and the class-grading bar (``somabot.grading.class_report.ProgressBar``).
 """
 
 from __future__ import annotations
