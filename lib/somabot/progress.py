@@ -50,7 +50,7 @@ class _Output:
 class Line:
     """One progress line drawn by tqdm on ``stream`` (``None``: the notebook's output in
     a Jupyter kernel, else stderr). It is drawn only if ``enabled``, nbgrader is not
-    running and the stream is a terminal (or the notebook); then :attr:`live`.
+    running and the stream is a terminal (or the notebook); then ``live``.
     ``bar_format`` is tqdm's; a redraw comes at most every ``every`` seconds unless
     forced. At the end (:meth:`close`) a terminal's line is cleared unless ``leave``; a
     notebook's is kept."""
