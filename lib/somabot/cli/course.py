@@ -62,9 +62,8 @@ def _autograde(args: argparse.Namespace) -> int:
     if args.scheduler is not None:
         external = ExternalCluster(args.scheduler, *tls, insecure=args.insecure)
         external.security()  # bad credentials: one line before any work
-    progress = None
-    if not args.json and sys.stdout.isatty():
-        progress = class_report.ProgressBar(sys.stdout)
+    # drawn on a terminal only (a pipe or a log gets the summary alone)
+    progress = None if args.json else class_report.ProgressBar(sys.stdout)
     report = classroom.grade_class(
         args.course, args.assignment, workers=args.workers, external=external,
         force=args.force, unsafe=args.unsafe, seed=args.seed, timeout=args.timeout,
@@ -152,6 +151,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     commands = course.add_subparsers(dest="course_command", metavar="COMMAND",
                                      parser_class=type(course))
     commands.required = True
+    for add in (_register_autograde, _register_exchange, _register_export,
+                _register_similarity):
+        add(commands)
+
+
+def _register_autograde(commands: argparse._SubParsersAction) -> None:
     p = commands.add_parser(
         "autograde", help="grade every collected submission in parallel on Dask",
         description="Grade every collected submission (submitted/<student>/<assignment>/) "
@@ -186,6 +191,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_json_flag(p)
     p.set_defaults(func=_autograde)
 
+
+def _register_exchange(commands: argparse._SubParsersAction) -> None:
     p = commands.add_parser(
         "exchange", help="lay out nbgrader's exchange so no student can rename or forge it",
         description="Create or repair, as root, nbgrader's file-system exchange of one "
@@ -203,8 +210,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "(inbound 1753, group GROUP)")
     add_json_flag(p)
     p.set_defaults(func=_exchange)
-    _register_export(commands)
 
+
+def _register_similarity(commands: argparse._SubParsersAction) -> None:
     p = commands.add_parser(
         "similarity", help="how alike the answers are: pairs, known sources, code as text",
         description="Compare every collected submission's answer cells with the same cell "

@@ -19,7 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-from somabot.assembly.grasp import DEFAULT_SPREAD_MM, DEFAULT_UNIT_MM
+from somabot.assembly.grasp import DEFAULT_SPREAD_MM
 from somabot.cli.common import (
     add_json_flag,
     check_output,
@@ -29,6 +29,8 @@ from somabot.cli.common import (
     write_output,
 )
 from somabot.errors import InputError, NoBuildablePlan
+from somabot.progress import LiveProgress
+from somabot.workcell import UNIT
 
 #: Exit code when the simulation ran but the assembly failed its check.
 EXIT_FAILED = 1
@@ -47,8 +49,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "part's start pose) to FILE, for 'somabot run PROGRAM --scene FILE'")
     p.add_argument("--force", action="store_true", help="replace FILE even if somabot did "
                                                         "not write it")
-    p.add_argument("--unit", type=float, default=DEFAULT_UNIT_MM,
-                   help=f"edge of a unit cube in mm ({DEFAULT_UNIT_MM:g}; the robot program "
+    p.add_argument("--unit", type=float, default=UNIT,
+                   help=f"edge of a unit cube in mm ({UNIT:g}; the robot program "
                         "needs the workcell's)")
     p.add_argument("--spread", type=float, default=DEFAULT_SPREAD_MM,
                    help=f"largest gripper opening in mm ({DEFAULT_SPREAD_MM:g})")
@@ -79,40 +81,6 @@ def _progress(text: str) -> None:
     sys.stderr.flush()
 
 
-class LiveProgress:
-    """One self-updating line on a terminal while MuJoCo runs: which part (k of n) and
-    step, simulated seconds so far and in all, and the wall time left at the pace so far.
-
-    It writes only when ``stream`` is a terminal and ``enabled`` (not with ``--json``):
-    piped or logged output gets nothing but the usual lines."""
-
-    def __init__(self, sequence, stream=None, *, enabled: bool = True) -> None:
-        self.stream = stream if stream is not None else sys.stderr
-        self.sequence = tuple(sequence)
-        isatty = getattr(self.stream, "isatty", None)
-        self.live = enabled and bool(isatty and isatty())
-        self.t0 = time.perf_counter()
-        self.width = 0
-
-    def __call__(self, t: float, total: float, step: str | None) -> None:
-        if not self.live:
-            return
-        from somabot.pipeline.execute import progress_text
-
-        text = "somabot: " + progress_text(self.sequence, t, total, step,
-                                           time.perf_counter() - self.t0)
-        pad = max(0, self.width - len(text))
-        self.width = len(text)
-        self.stream.write("\r" + text + " " * pad)
-        self.stream.flush()
-
-    def done(self) -> None:
-        """End the live line so that what follows starts on a fresh one."""
-        if self.live and self.width:
-            self.stream.write("\r" + " " * self.width + "\r")
-            self.stream.flush()
-
-
 def scene_text(ap) -> str:
     """The scene the plan's program was written for (:func:`~somabot.pipeline.execute.
     tray_scene`: the tray layout, each part's start pose, the pedestal), in the scene
@@ -126,7 +94,7 @@ def scene_text(ap) -> str:
     return json.dumps({"comment": comment} | tray_scene(ap).to_dict(), indent=1) + "\n"
 
 
-def _assembly_plan(spec: str, unit: float = DEFAULT_UNIT_MM, spread: float = DEFAULT_SPREAD_MM):
+def _assembly_plan(spec: str, unit: float = UNIT, spread: float = DEFAULT_SPREAD_MM):
     """A plan file is built as drawn or refused with every reason; a bare figure is
     solved (:func:`somabot.pipeline.plan.plan_of`)."""
     from somabot.assembly.figures import load_figure
@@ -152,7 +120,7 @@ def _no_plan(args: argparse.Namespace, exc) -> int:
 
 
 def _is_workcell(args) -> bool:
-    return (args.unit, args.spread) == (DEFAULT_UNIT_MM, DEFAULT_SPREAD_MM)
+    return (args.unit, args.spread) == (UNIT, DEFAULT_SPREAD_MM)
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
@@ -220,7 +188,7 @@ def _simulate(args, figure: str, seed=None):
               f"{sum(len(r.steps) for r in ap.routes.values())} re-orientations; "
               "simulating in MuJoCo ...")
     perturb = Perturbation() if seed is not None else None
-    live = LiveProgress(ap.sequence, enabled=not getattr(args, "json", False))
+    live = LiveProgress(ap.sequence, sys.stderr, enabled=not getattr(args, "json", False))
     try:
         run = simulate(ap, seed=seed, perturb=perturb, progress=live)
     finally:
