@@ -33,6 +33,7 @@ import signal
 import tempfile
 import time
 
+from somabot.grading.catalogue import UNITS
 from somabot.grading.sandbox.image import temporary_parent
 
 #: Grading-process results: what ``grade_submission`` returns, in ``status``.
@@ -42,8 +43,7 @@ GRADED, ZERO, FAILED = "graded", "zero", "failed"
 #: take seconds), and then the sandbox's facts found once (:mod:`.preload`).
 PRELOAD = ("numpy", "nbformat", "nbconvert.exporters", "nbgrader.preprocessors",
            "nbgrader.api", "somabot.grading.nbgrader_referee",
-           "somabot.grading.rotation_questions", "somabot.grading.assembly_questions",
-           "somabot.grading.robot_questions", "somabot.sim.run",
+           *(module for unit in UNITS.values() for module in unit), "somabot.sim.run",
            "somabot.grading.preload")
 
 _PR_SET_PDEATHSIG = 1
