@@ -1,0 +1,137 @@
+"""Random buildable plans of the built-in figures, each built in MuJoCo (run by hand).
+
+    python benchmarks/bench_random_plans.py [--plans 100] [--last-turn 65] [--seed 7]
+                                            [--jobs 2] [figures ...]
+
+Draws, with a fixed seed, ``--plans`` of the figures' buildable solutions as drawn
+(:func:`somabot.pipeline.plan.solution_verdicts`), ``--last-turn`` of them among those
+whose routes need a last turn (a code that ends in the assembly) and the rest among the
+others, spread over the figures in turn; builds each as drawn
+(:func:`~somabot.pipeline.plan.plan_for`, then :func:`~somabot.pipeline.execute.simulate`)
+and prints one line per plan and a table per figure: plans assembled, the worst piece's
+distance and angle from its place, and the runs in which a joint's motor reached its
+torque limit (:data:`somabot.sim.model.TORQUE_LIMITS`). The goals: every plan
+assembled, every piece within 1.0 mm and 1.5 deg (half the 2 mm / 3 deg check) and no
+joint at its limit. Physics is deterministic: the numbers do not depend on the machine's
+load, only the wall time does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+#: Figures with buildable solutions, drawn from in turn.
+FIGURES = ("cube", "tower", "crystal", "chair", "skyscraper", "throne", "well", "elephant",
+           "bathtub", "canal", "duck", "tunnel", "castle", "snake")
+
+#: A motor counts as at its limit from this share of it.
+SATURATED = 0.995
+
+
+def _candidates(name: str):
+    """The figure's buildable solutions as drawn, split by whether a last turn is needed."""
+    from somabot.assembly.figures import builtin_figure
+    from somabot.pipeline import plan as planning
+
+    problem, verdicts, _, orders = planning.solution_verdicts(builtin_figure(name))
+    turning, plain = [], []
+    for label in sorted(verdicts):
+        if verdicts[label] != planning.BUILDABLE:
+            continue
+        solution = problem.decode_labels(label)
+        routes = planning.choose_routes(solution, orders[label])
+        (turning if any(r.last_turn is not None for r in routes.values())
+         else plain).append(solution)
+    return turning, plain
+
+
+def _draw(figures, plans: int, last_turn: int, seed: int) -> list[tuple[str, dict, bool]]:
+    rng = random.Random(seed)
+    pools = {}
+    for name in figures:
+        turning, plain = _candidates(name)
+        rng.shuffle(turning)
+        rng.shuffle(plain)
+        pools[name] = {True: turning, False: plain}
+    drawn = []
+    for want, count in ((True, last_turn), (False, plans - last_turn)):
+        ring = [n for n in figures if pools[n][want]]
+        k = 0
+        while len([d for d in drawn if d[2] == want]) < count and ring:
+            name = ring[k % len(ring)]
+            if pools[name][want]:
+                drawn.append((name, pools[name][want].pop(), want))
+            else:
+                ring.remove(name)
+                continue
+            k += 1
+    return drawn
+
+
+def _build(job: tuple[str, dict, bool]) -> dict:
+    from somabot.assembly.figures import Plan
+    from somabot.assembly.pieces import PIECE_LETTERS
+    from somabot.pipeline import plan as planning
+    from somabot.pipeline.execute import simulate
+    from somabot.sim.model import TORQUE_LIMITS
+
+    name, solution, turning = job
+    began = time.perf_counter()
+    ap = planning.plan_for(Plan(name, {p: solution[p] for p in PIECE_LETTERS}))
+    run = simulate(ap).to_dict()
+    pieces = run["pieces"]
+    worst_mm = max(p["position_error_mm"] for p in pieces)
+    worst_deg = max(p["angle_error_deg"] for p in pieces)
+    saturated = sorted(j for j, t in run["peak_torque_nm"].items()
+                       if t >= SATURATED * TORQUE_LIMITS[j])
+    turns = [f"{p}:{ap.routes[p].last_turn.code}" for p in ap.sequence
+             if ap.routes[p].last_turn is not None]
+    return {"figure": name, "last_turn": turning, "turns": turns, "success": run["success"],
+            "worst_mm": worst_mm, "worst_deg": worst_deg, "saturated": saturated,
+            "failed": (run["failed_step"] or {}).get("text"),
+            "sim_seconds": run["sim_seconds"], "wall": time.perf_counter() - began}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("figures", nargs="*", default=list(FIGURES))
+    ap.add_argument("--plans", type=int, default=100)
+    ap.add_argument("--last-turn", type=int, default=65)
+    ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args()
+    drawn = _draw(args.figures, args.plans, min(args.last_turn, args.plans), args.seed)
+    print(f"{len(drawn)} plans drawn (seed {args.seed}), "
+          f"{sum(d[2] for d in drawn)} with a last turn", flush=True)
+    results = []
+    with ProcessPoolExecutor(args.jobs) as pool:
+        for k, r in enumerate(pool.map(_build, drawn), start=1):
+            results.append(r)
+            mark = "built " if r["success"] else "FAILED"
+            print(f"{k:3d} {mark} {r['figure']:10s} worst {r['worst_mm']:.2f} mm "
+                  f"{r['worst_deg']:.2f} deg  last turns {' '.join(r['turns']) or '-'}"
+                  f"{'  at the limit: ' + ','.join(r['saturated']) if r['saturated'] else ''}"
+                  f"{'  (' + r['failed'] + ')' if r['failed'] else ''}", flush=True)
+    _table(results)
+
+
+def _table(results: list[dict]) -> None:
+    print("\n| figure | plans | with a last turn | assembled | worst piece | within "
+          "1.0 mm / 1.5° | a joint at its limit |")
+    print("|---|---:|---:|---:|---|---:|---:|")
+    rows = sorted({r["figure"] for r in results}, key=list(FIGURES).index) + [None]
+    for name in rows:
+        rs = [r for r in results if name is None or r["figure"] == name]
+        within = sum(r["worst_mm"] <= 1.0 and r["worst_deg"] <= 1.5 for r in rs)
+        label = name or "**all**"
+        print(f"| {label} | {len(rs)} | {sum(r['last_turn'] for r in rs)} | "
+              f"{sum(r['success'] for r in rs)} | "
+              f"{max(r['worst_mm'] for r in rs):.2f} mm, {max(r['worst_deg'] for r in rs):.2f}° | "
+              f"{within} | {sum(bool(r['saturated']) for r in rs)} |")
+
+
+if __name__ == "__main__":
+    main()
