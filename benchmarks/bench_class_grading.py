@@ -19,6 +19,11 @@ projected time for a class of 300 on clusters of 2, 8, 32 and 128 workers:
     T(N) ~ start-up + max(ceil(300 / N) x grading cost, 300 x writing cost)
 
 (the workers grade ceil(300/N) rounds; the one writer records every submission).
+Beside each wall time it prints the core-seconds the machine was busy (``/proc/stat``):
+the parallel run's work spread over every core bounds its time from below, so a
+speed-up short of that bound is lost to idle cores (start-up, the last submissions),
+and the rest of the gap to ``N`` x to the extra work (the writer and the scheduler beside
+the workers, on the same cores).
 On a shared machine the other users' load weighs on the wall times: the load average
 is printed beside each run.
 """
@@ -91,6 +96,16 @@ def _course(root: Path, students: int, never_ending: int) -> Path:
     return course
 
 
+def _busy() -> float:
+    """Core-seconds the whole machine has spent busy so far (``/proc/stat``: every CPU
+    state but idle and iowait), to tell a run held back by its cores from one that
+    leaves them idle."""
+    with open("/proc/stat", encoding="ascii") as f:
+        fields = [int(v) for v in f.readline().split()[1:]]
+    idle = fields[3] + (fields[4] if len(fields) > 4 else 0)
+    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK")
+
+
 def _scores(course: Path) -> dict[str, float]:
     from nbgrader.api import Gradebook
 
@@ -109,6 +124,7 @@ def main() -> None:
     args = ap.parse_args()
     n = args.students
     serial_times, parallel_times, reports = [], [], []
+    serial_cpu, parallel_cpu = [], []
     # serial, parallel, parallel, serial, ...: a drift in the machine's load (other users)
     # weighs on both sides alike
     order = [("serial", "parallel"), ("parallel", "serial")]
@@ -116,7 +132,7 @@ def main() -> None:
         for r in range(args.repeat):
             for side in order[r % 2]:
                 course = _course(Path(tmp, f"{side}{r}"), n, args.never_ending)
-                began = time.perf_counter()
+                began, busy = time.perf_counter(), _busy()
                 if side == "serial":
                     _run(course, str(BIN / "nbgrader"), "autograde", A,
                          f"--SandboxReferee.seed={SEED}")
@@ -128,8 +144,12 @@ def main() -> None:
                     parallel_times.append(time.perf_counter() - began)
                     reports.append(json.loads(proc.stdout))
                     parallel = course
-                print(f"  run {r + 1} {side:8s} {time.perf_counter() - began:6.1f} s "
-                      f"(load average {os.getloadavg()[0]:.1f})", flush=True)
+                wall, cpu = time.perf_counter() - began, _busy() - busy
+                (serial_cpu if side == "serial" else parallel_cpu).append(cpu)
+                print(f"  run {r + 1} {side:8s} {wall:6.1f} s, machine busy {cpu:6.1f} "
+                      f"core-s ({cpu / wall / os.cpu_count():4.0%} of its "
+                      f"{os.cpu_count()} cores; load average {os.getloadavg()[0]:.1f})",
+                      flush=True)
             same = _scores(serial) == _scores(parallel)
             graded = [s for s in reports[-1]["students"] if s["status"] == "graded"]
             if len(graded) != n or not same:
@@ -153,6 +173,11 @@ def main() -> None:
     print(f"  somabot course autograde --workers {args.workers}  {t_parallel:7.1f} s   "
           f"{t_parallel / n:5.2f} s per submission")
     print(f"  speed-up                              {t_serial / t_parallel:7.2f} x")
+    c_serial, c_parallel = statistics.median(serial_cpu), statistics.median(parallel_cpu)
+    bound = t_serial / max(c_parallel / os.cpu_count(), t_serial / args.workers)
+    print(f"  machine busy: serial {c_serial:.1f} core-s, parallel {c_parallel:.1f} core-s: "
+          f"with that work on {os.cpu_count()} cores, the speed-up can be at most "
+          f"{bound:.2f} x")
     print(f"measured cost of one submission: {grading:.2f} s grading on a worker, "
           f"{writing:.3f} s in the writer; start-up {startup:.1f} s")
     print(f"projected for 300 students (serial nbgrader: {300 * t_serial / n / 60:.1f} min):")
