@@ -37,7 +37,7 @@ from somabot.assembly.grasp import candidate_runs, max_run_length, scan_plan
 from somabot.assembly.order import hanging_parts, on_top_of_graph, terminal_vertex_sequence
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES
 from somabot.errors import NoBuildablePlan, PlanError
-from somabot.pipeline import workspace
+from somabot.pipeline import turns, workspace
 from somabot.pipeline.reorient import (
     SPREAD_MM,
     UNIT_MM,
@@ -47,6 +47,7 @@ from somabot.pipeline.reorient import (
     route_options,
     turned_run,
 )
+from somabot.pipeline.turns import Turn
 from somabot.rotation.objects import normalize
 from somabot.rotation.routes import DEFAULT_COST, CostModel
 
@@ -117,6 +118,8 @@ class AssemblyPlan:
     routes: dict[str, PartRoute]
     report: dict  # the assembly unit's plan report (placements, order, grasps)
     counts: dict[str, int]
+    #: How a given plan was turned to be built (``None``: as drawn, or solved).
+    turn: Turn | None = None
 
     def to_dict(self) -> dict:
         return {
@@ -126,6 +129,7 @@ class AssemblyPlan:
             "poses": {p: self.orientations[p] for p in self.sequence},
             "routes": [self.routes[p].to_dict() for p in self.sequence],
             "workspace": workspace.layout({p: r.initial for p, r in self.routes.items()}),
+            "turn": None if self.turn is None else self.turn.to_dict(),
         }
 
 
@@ -330,24 +334,28 @@ def plan_assembly(figure: Figure, cost: CostModel = DEFAULT_COST, *,
 
 
 def plan_of(figure: Figure, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT_MM,
-            spread: float = SPREAD_MM) -> AssemblyPlan:
+            spread: float = SPREAD_MM, as_drawn: bool = False) -> AssemblyPlan:
     """The robot's plan of what a figure file says: a plan (cells labelled by piece) is
-    built as drawn or refused with every reason (:func:`plan_for`), never re-solved; only
-    a bare figure (``#`` cells only) is solved (:func:`plan_assembly`)."""
+    built as drawn, else turned, or refused with every reason (:func:`plan_for`), never
+    re-solved; only a bare figure (``#`` cells only) is solved (:func:`plan_assembly`)."""
     if not figure.labels:
         return plan_assembly(figure, cost, unit=unit, spread=spread)
     unlabelled = [c for c in figure.cells if c not in figure.labels]
     return plan_for(Plan(figure.name, labelled_parts(figure)), cost, unit=unit, spread=spread,
-                    unlabelled=unlabelled)
+                    unlabelled=unlabelled, as_drawn=as_drawn)
 
 
 def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT_MM,
-             spread: float = SPREAD_MM, unlabelled=()) -> AssemblyPlan:
-    """The robot's plan for a given assembly plan (e.g. one made by hand), built as drawn:
-    its order, routes and grasps. Raises :class:`PlanError` listing every reason the
-    robot cannot build it: not the seven Soma pieces (``unlabelled``: cells of the
-    drawing left ``#``), no top-down order with support and grasps, a part that would
-    tip over, a part that cannot be re-oriented from the tray.
+             spread: float = SPREAD_MM, unlabelled=(), as_drawn: bool = False
+             ) -> AssemblyPlan:
+    """The robot's plan for a given assembly plan (e.g. one made by hand): its order,
+    routes and grasps, built as drawn if the robot can, else turned as a whole onto
+    another face or about the vertical (the first of :func:`somabot.pipeline.turns.turns`
+    it can build; ``turn`` of the result says which; ``as_drawn=True`` tries no turn).
+    Raises :class:`PlanError` listing every reason the robot cannot build it as drawn:
+    not the seven Soma pieces (``unlabelled``: cells of the drawing left ``#``; then no
+    turn is tried), no top-down order with support and grasps, a part that would tip
+    over, a part that cannot be re-oriented from the tray.
 
     The reasons it shares with ``somabot.grading.plans.plan_faults`` (pieces, cycle,
     support, grasps) are judged the same way and said in the same words."""
@@ -357,6 +365,45 @@ def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT_M
         raise PlanError(refuse + f"the robot builds plans of the seven Soma pieces "
                         f"{' '.join(PIECE_LETTERS)}, each labelled by its letter: "
                         + "; ".join(pieces))
+    faults, sequence, routes = _faults_as_drawn(plan, cost, unit, spread)
+    turn = None
+    if faults:
+        tried = [] if as_drawn else turns.turns(plan.cells)[1:]
+        for turn in tried:
+            plan_t = turn.apply(plan)
+            if (built := _built(dict(plan_t.parts), cost, unit, spread)) is not None:
+                plan, (sequence, routes) = plan_t, built
+                break
+        else:
+            either = (f" (as drawn; none of its {len(tried)} turns onto a face of the table "
+                      "or about the vertical can be built either)" if tried else "")
+            raise PlanError(refuse + "; ".join(faults) + either)
+    report = _report(plan, sequence, routes, unit, spread)
+    poses = {p: _pose(p, plan.parts[p]) for p in PIECE_LETTERS}
+    # The counts are of the one plan given, built as drawn or turned (nothing was solved).
+    counts = {"solutions": 1, "unique": 1, "assemblable_solutions": 1,
+              "buildable_solutions": 1, "unit_mm": unit, "spread_mm": spread,
+              "given_plan": True}
+    return AssemblyPlan(plan.name, plan, tuple(sequence), poses, routes, report, counts, turn)
+
+
+def _built(solution: dict, cost: CostModel, unit: float, spread: float):
+    """``(sequence, routes)`` if the robot can build the solution, else ``None``: the
+    verdict of :func:`_faults_as_drawn` without its reasons."""
+    sequence = robot_plans.robot_sequence(solution, unit=unit, spread=spread)
+    if sequence is None or not _stands(solution):
+        return None
+    order = reachable_order(solution, sequence, cost, unit=unit, spread=spread)
+    if order is None:
+        return None
+    routes = choose_routes(solution, order, cost, unit=unit, spread=spread)
+    return (order, routes) if all(r is not None for r in routes.values()) else None
+
+
+def _faults_as_drawn(plan: Plan, cost: CostModel, unit: float, spread: float):
+    """Every reason the robot cannot build a plan of the seven pieces as drawn, with the
+    sequence and routes it is built in when there is none: ``(faults, sequence,
+    routes)``."""
     solution = dict(plan.parts)
     faults = []
     sequence = robot_plans.robot_sequence(solution, unit=unit, spread=spread)
@@ -379,15 +426,7 @@ def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT_M
     if stuck:
         faults.append(f"the pose of part(s) {' '.join(stuck)} in the assembly cannot be "
                       f"reached from any tray pose ({HOW_PARTS_ARRIVE})")
-    if faults:
-        raise PlanError(refuse + "; ".join(faults))
-    report = _report(plan, sequence, routes, unit, spread)
-    poses = {p: _pose(p, solution[p]) for p in PIECE_LETTERS}
-    # The counts are of the one plan given, built as drawn (nothing was solved).
-    counts = {"solutions": 1, "unique": 1, "assemblable_solutions": 1,
-              "buildable_solutions": 1, "unit_mm": unit, "spread_mm": spread,
-              "given_plan": True}
-    return AssemblyPlan(plan.name, plan, tuple(sequence), poses, routes, report, counts)
+    return faults, sequence, routes
 
 
 def _report(plan: Plan, sequence, routes: dict[str, PartRoute], unit: float,
