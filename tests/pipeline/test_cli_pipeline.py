@@ -163,23 +163,48 @@ def test_plan_builds_a_plan_file_as_drawn(capsys, tmp_path):
     assert code == 0 and "the plan as drawn (not re-solved) can be built" in out
 
 
-@pytest.mark.parametrize("text, reasons", [
-    (CHAIR, ["the pose of part(s) Z in the assembly cannot be reached from any tray pose"]),
+@pytest.mark.parametrize("text, reasons, flags", [
+    # as drawn (turned, the robot builds the chair: see the test after this one)
+    (CHAIR, ["the pose of part(s) Z in the assembly cannot be reached from any tray pose"],
+     ["--as-drawn"]),
     (CHAIR.replace("TTT", "TTV"), ["piece T should have 4 cells",
-                                   "piece V is used in 2 separate places"]),
+                                   "piece V is used in 2 separate places"], []),
     (CHAIR.replace("TTT", "TT#"), ["1 cell(s) are '#' without a piece letter",
-                                   "piece T should have 4 cells"]),
+                                   "piece T should have 4 cells"], []),
 ])
-def test_plan_refuses_a_plan_file_with_every_reason(capsys, tmp_path, text, reasons):
+def test_plan_refuses_a_plan_file_with_every_reason(capsys, tmp_path, text, reasons, flags):
     path = tmp_path / "chair.txt"
     path.write_text(text)
     for argv in (["plan", str(path)], ["plan", str(path), "--json"], ["simulate", str(path)]):
-        code, out, err = run(capsys, *argv)
+        code, out, err = run(capsys, *argv, *flags)
         assert code == 2 and out == "" and err.count("\n") == 1
         assert err.startswith("somabot: error: plan 'chair' cannot be built by the robot")
         assert "Traceback" not in err
         for reason in reasons:
             assert reason in err
+
+
+def test_plan_builds_a_plan_file_turned_and_says_which_turn(capsys, tmp_path):
+    path = HERE / "cube_turned.txt"  # Z stands on one end as drawn
+    code, out, err = run(capsys, "plan", str(path), "--json")
+    data = json.loads(out)
+    assert code == 0 and data["given_plan"] is True
+    turn = data["turn"]
+    assert (turn["number"], turn["stands_on"], turn["quarter_turns_about_z"]) == (5, "-X", 0)
+    assert turn["matrix"] == [[0, 0, 1], [0, 1, 0], [-1, 0, 0]]
+    assert turn["text"].startswith("turned: stands on its -X face")
+    code, out, _ = run(capsys, "plan", str(path))
+    assert code == 0
+    assert out.startswith("cube_turned: the plan (not re-solved) cannot be built as drawn, but "
+                          "turned: stands on its -X face (a quarter turn about -Y)"), out
+    assert "(turn 5, matrix [[0, 0, 1], [0, 1, 0], [-1, 0, 0]];" in out
+    assert "the plan as the robot builds it, turned:" in out
+    # as drawn only: refused, the reason said
+    code, out, err = run(capsys, "plan", str(path), "--as-drawn")
+    assert code == 2 and out == "" and "part(s) Z in the assembly cannot be reached" in err
+    # a plan built as drawn says so, and its JSON has no turn
+    code, out, _ = run(capsys, "plan", "cube", "--json")
+    assert code == 0 and json.loads(out)["turn"] is None
 
 
 def test_plan_scene_is_the_scene_the_program_was_written_for(capsys, tmp_path):
@@ -210,6 +235,7 @@ HERE = Path(__file__).parent
 @pytest.mark.parametrize("figure", [
     "cube",
     str(HERE / "cube_last_turn.txt"),  # a hand-made plan: L goes in by a last turn
+    str(HERE / "cube_turned.txt"),  # a drawn plan built turned onto its -X face
 ])
 def test_plan_program_and_scene_run_as_simulate_does(capsys, tmp_path, figure):
     """plan --program P --scene S, then run P --scene S: the same assembly as simulate."""

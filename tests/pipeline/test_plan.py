@@ -91,11 +91,12 @@ def test_plan_for_reports_every_fault():
 CHAIR = (Path(__file__).resolve().parents[1] / "assembly" / "plans" / "chair.txt").read_text()
 
 
-def _plan_for_text(text: str, name: str = "your plan"):
+def _plan_for_text(text: str, name: str = "your plan", *, as_drawn: bool = True):
+    """The robot's plan of a plan text, as drawn (the reasons the checker names too)."""
     from somabot.assembly.figures import parse_figure
     from somabot.pipeline.plan import plan_of
 
-    return plan_of(parse_figure(text, name, connected_labels=False))
+    return plan_of(parse_figure(text, name, connected_labels=False), as_drawn=as_drawn)
 
 
 def test_plan_for_and_the_plan_checker_agree_on_the_chair():
@@ -109,6 +110,9 @@ def test_plan_for_and_the_plan_checker_agree_on_the_chair():
     # judge, the re-orientation from the tray.
     assert reasons == ["the pose of part(s) Z in the assembly cannot be reached from any "
                        f"tray pose ({HOW_PARTS_ARRIVE})"]
+    # Turned onto another face, the chair's Z lies otherwise: the robot builds that.
+    turned = _plan_for_text(CHAIR, "chair", as_drawn=False)
+    assert turned.turn is not None and not turned.turn.is_identity
 
 
 @pytest.mark.parametrize("text", [
@@ -265,3 +269,75 @@ def test_a_last_turn_pauses_above_the_assembly_before_lowering_the_part():
     assert commands[release - 2:release] == [f"DELAY {LAST_TURN_SETTLE:g}",
                                              commands[release - 1]], step
     assert commands[release - 1].startswith("MOVEL AT"), step
+
+
+CUBE_TURNED = Path(__file__).parent / "cube_turned.txt"
+
+
+def test_a_plan_the_robot_cannot_build_as_drawn_is_built_turned():
+    """A drawn cube solution whose Z stands on one end: refused as drawn; turned onto
+    its -X face (a quarter turn about -Y), Z lies flat and the robot builds it."""
+    import numpy as np
+
+    from somabot.assembly.figures import Plan, load_figure
+    from somabot.pipeline.plan import plan_of
+    from somabot.pipeline.turns import Turn
+    from somabot.rotation.orientations import orientation
+
+    figure = load_figure(CUBE_TURNED)
+    with pytest.raises(PlanError, match=r"part\(s\) Z in the assembly cannot be reached"):
+        plan_of(figure, as_drawn=True)
+    ap = plan_of(figure)
+    assert ap.turn.number == 5 and ap.turn.stands_on == "-X" and ap.turn.quarter_turns == 0
+    assert ap.turn.describe() == ("turned: stands on its -X face (a quarter turn about -Y) "
+                                  "(it fills the same figure)")
+    m = np.array(ap.turn.matrix)
+    assert np.array_equal(m, orientation(5).matrix)
+    assert np.array_equal(np.array([-1, 0, 0]) @ m, [0, 0, -1])  # the -X face is down
+    # the plan built is the drawing turned: every piece's cells, rotated, moved onto the
+    # table
+    drawn = {p: frozenset(c for c, q in figure.labels.items() if q == p) for p in PIECES}
+    assert ap.plan == Turn(5, ap.turn.matrix, True).apply(Plan(figure.name, drawn))
+    assert ap.plan.cells == figure.cells  # the cube fills the cube
+    assert ap.plan.parts != drawn and ap.plan.parts["Z"] != drawn["Z"]
+    data = ap.to_dict()
+    assert data["turn"] == {"number": 5, "matrix": [list(r) for r in ap.turn.matrix],
+                            "stands_on": "-X", "quarter_turns_about_z": 0,
+                            "keeps_figure": True, "text": ap.turn.describe()}
+    assert data["given_plan"] is True
+    write_program(ap)  # a program for the turned plan
+    # the plan built turned is built as drawn when given so
+    again = plan_for(ap.plan)
+    assert again.turn is None and again.sequence == ap.sequence
+
+
+def test_turns_are_tried_in_a_fixed_order():
+    from somabot.pipeline.turns import turns
+
+    cube = {(x, y, z) for x in range(3) for y in range(3) for z in range(3)}
+    assert [t.number for t in turns(cube)] == list(range(1, 25))
+    assert all(t.keeps_figure for t in turns(cube))
+    tower = {(0, 0, z) for z in range(3)} | {(1, 0, 0)}  # not symmetric about anything
+    order = turns(tower)
+    assert order[0].is_identity and [t.number for t in order] == \
+        [1] + sorted(t.number for t in order if t.keeps_figure and not t.is_identity) + \
+        sorted(t.number for t in order if not t.keeps_figure)
+    names = {(t.stands_on, t.quarter_turns) for t in order}
+    assert len(names) == 24  # a face and a turn about Z name each turn once
+    assert {t.stands_on for t in order} == {"+X", "-X", "+Y", "-Y", "+Z", "-Z"}
+
+
+def test_the_builder_says_a_plan_is_built_turned():
+    from somabot.grading.builder import verdict
+
+    said = verdict(CUBE_TURNED.read_text())
+    assert said.startswith("the library accepts it; the robot cannot build it as drawn, "
+                           "but turned: stands on its -X face"), said
+    assert "(turn 5)" in said
+    from somabot.assembly.figures import Plan, format_plan
+
+    dog = format_plan(Plan("dog", dict(first_solution(builtin_figure("dog")))))
+    said = verdict(dog)
+    assert said.startswith("a valid plan, but the robot cannot build it: "), said
+    assert said.endswith("(as drawn; none of its 23 turns onto a face of the table or "
+                         "about the vertical can be built either)"), said

@@ -3,7 +3,9 @@
 * ``plan FIGURE --json``: the assembly unit's plan (``solutions``, ``unique``,
   ``assemblable_solutions``, ``plan``, ``placements``, ``order``, ``hanging``,
   ``grasps``) with ``buildable_solutions``, ``poses``, ``routes`` (per part in sequence
-  order), ``workspace`` and ``program`` (the robot program's text);
+  order), ``workspace``, ``turn`` (how a plan file was turned to be built, or ``null``)
+  and ``program`` (the robot program's text); ``--as-drawn`` builds a plan file as
+  drawn or refuses it, never turned;
   ``--program FILE`` also writes the program to a file, ``--scene FILE`` the scene it
   was written for (for ``somabot run FILE --scene FILE``).
 * ``simulate FIGURE --json``: ``{"figure", "success", "pieces": [{"piece",
@@ -52,11 +54,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "needs the workcell's)")
     p.add_argument("--spread", type=float, default=DEFAULT_SPREAD_MM,
                    help=f"largest gripper opening in mm ({DEFAULT_SPREAD_MM:g})")
+    _add_as_drawn(p)
     add_json_flag(p)
     p.set_defaults(func=cmd_plan)
 
     p = sub.add_parser("simulate", help="plan a figure, run the program in MuJoCo, check it")
     p.add_argument("figure", metavar="FIGURE", help="a built-in figure name (cube, ...) or a file")
+    _add_as_drawn(p)
     p.add_argument("--seed", type=seed, default=None,
                    help="perturb the start poses (+-2 mm, +-3 deg) at random with this seed")
     add_json_flag(p)
@@ -72,6 +76,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-replay", action="store_true", help="leave the 3D replay out")
     add_json_flag(p)
     p.set_defaults(func=cmd_demo)
+
+
+def _add_as_drawn(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--as-drawn", action="store_true",
+                   help="build a plan file as drawn or refuse it; without it, a plan the "
+                        "robot cannot build as drawn is built turned if a turn serves")
 
 
 def _progress(text: str) -> None:
@@ -126,18 +136,20 @@ def scene_text(ap) -> str:
     return json.dumps({"comment": comment} | tray_scene(ap).to_dict(), indent=1) + "\n"
 
 
-def _assembly_plan(spec: str, unit: float = DEFAULT_UNIT_MM, spread: float = DEFAULT_SPREAD_MM):
-    """A plan file is built as drawn or refused with every reason; a bare figure is
-    solved (:func:`somabot.pipeline.plan.plan_of`)."""
+def _assembly_plan(spec: str, unit: float = DEFAULT_UNIT_MM, spread: float = DEFAULT_SPREAD_MM,
+                   as_drawn: bool = False):
+    """A plan file is built as drawn, else turned (not with ``as_drawn``), or refused
+    with every reason; a bare figure is solved (:func:`somabot.pipeline.plan.plan_of`)."""
     from somabot.assembly.figures import load_figure
     from somabot.pipeline.plan import plan_of
 
     # A label in separate places is one of the reasons plan_of names, with the others.
-    return plan_of(load_figure(spec, connected_labels=False), unit=unit, spread=spread)
+    return plan_of(load_figure(spec, connected_labels=False), unit=unit, spread=spread,
+                   as_drawn=as_drawn)
 
 
 def _plan(args: argparse.Namespace):
-    return _assembly_plan(args.figure, args.unit, args.spread)
+    return _assembly_plan(args.figure, args.unit, args.spread, args.as_drawn)
 
 
 def _no_plan(args: argparse.Namespace, exc) -> int:
@@ -153,6 +165,24 @@ def _no_plan(args: argparse.Namespace, exc) -> int:
 
 def _is_workcell(args) -> bool:
     return (args.unit, args.spread) == (DEFAULT_UNIT_MM, DEFAULT_SPREAD_MM)
+
+
+def _verdict(ap) -> str:
+    """The first line of ``plan``: the counts of a solved figure, or that a plan file
+    can be built as drawn, or turned (which turn, in words, number and matrix)."""
+    c = ap.counts
+    can = ("stackable top-down with grasps, every part stands and can be brought from "
+           "the tray")
+    if c.get("given_plan") and ap.turn is None:
+        return f"{ap.figure}: the plan as drawn (not re-solved) can be built: {can}"
+    if c.get("given_plan"):
+        return (f"{ap.figure}: the plan (not re-solved) cannot be built as drawn, but "
+                f"{ap.turn.describe()}, it can: {can} (turn {ap.turn.number}, matrix "
+                f"{[list(r) for r in ap.turn.matrix]}; --as-drawn refuses it instead)")
+    return (f"{ap.figure}: {c['solutions']} solutions ({c['unique']} up to symmetry), "
+            f"{c['assemblable_solutions']} stackable top-down with grasps, "
+            f"{c['buildable_solutions']} also buildable (every part brought from the tray "
+            "into its pose)")
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
@@ -178,17 +208,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.scene:
         write_output(args.scene, scene_text(ap), SCENE_MARKER, force=args.force)
     data["program"] = program
-    c = ap.counts
-    head = (f"{ap.figure}: the plan as drawn (not re-solved) can be built: stackable "
-            "top-down with grasps, every part stands and can be brought from the tray"
-            if c.get("given_plan") else
-            f"{ap.figure}: {c['solutions']} solutions ({c['unique']} up to symmetry), "
-            f"{c['assemblable_solutions']} stackable top-down with grasps, "
-            f"{c['buildable_solutions']} also buildable (every part brought from the tray "
-            "into its pose)")
     lines = [
-        head,
-        "chosen plan:", data["plan"].rstrip("\n"),
+        _verdict(ap),
+        "chosen plan:" if ap.turn is None else "the plan as the robot builds it, turned:",
+        data["plan"].rstrip("\n"),
         f"sequence: {' '.join(ap.sequence)}",
     ]
     for p in ap.sequence:
@@ -214,9 +237,12 @@ def _simulate(args, figure: str, seed=None):
     from somabot.sim.run import Perturbation
 
     t0 = time.perf_counter()
-    ap = _assembly_plan(figure)  # bad input fails here, before any progress line
+    # bad input fails here, before any progress line
+    ap = _assembly_plan(figure, as_drawn=getattr(args, "as_drawn", False))
     planned = time.perf_counter() - t0
-    _progress(f"planned {ap.figure} in {planned:.1f} s: sequence {' '.join(ap.sequence)}, "
+    turned = "" if ap.turn is None else f" ({ap.turn.describe()}: not buildable as drawn)"
+    _progress(f"planned {ap.figure}{turned} in {planned:.1f} s: "
+              f"sequence {' '.join(ap.sequence)}, "
               f"{sum(len(r.steps) for r in ap.routes.values())} re-orientations; "
               "simulating in MuJoCo ...")
     perturb = Perturbation() if seed is not None else None

@@ -170,7 +170,8 @@ class PlanBuilder:
 
 def verdict(text: str, missing: list[str] | None = None) -> str:
     """The library's verdict on a plan text: its faults, or whether the robot can build
-    it as drawn (the same verdict as the notebook's 5.2)."""
+    it as drawn, or only turned (which turn), or not at all (the planner's
+    :func:`~somabot.pipeline.plan.plan_for`, as the notebook's 5.2 calls it)."""
     from somabot.errors import PlanError
     from somabot.grading.plans import plan_faults
     from somabot.pipeline.plan import plan_for
@@ -180,7 +181,10 @@ def verdict(text: str, missing: list[str] | None = None) -> str:
         head = f"still to place: {' '.join(missing)}\n" if missing else ""
         return head + "\n".join("- " + f for f in faults)
     try:
-        plan_for(figures.as_plan(figures.parse_figure(text, "built")))
+        built = plan_for(figures.as_plan(figures.parse_figure(text, "built")))
     except PlanError as why:
-        return f"a valid plan, but the robot cannot build it as drawn: {why}"
-    return "the library accepts it and the robot can build it"
+        return f"a valid plan, but the robot cannot build it: {why}"
+    if built.turn is not None:
+        return ("the library accepts it; the robot cannot build it as drawn, but "
+                f"{built.turn.describe()}, it can (turn {built.turn.number})")
+    return "the library accepts it and the robot can build it as drawn"
