@@ -61,6 +61,46 @@ def test_inch_cubes_make_the_soma_cube_unbuildable():
         plan_figure(builtin_figure("cube"), unit=25.4)
 
 
+def test_counting_a_figure_nothing_can_be_built_of_solves_it_once(monkeypatch):
+    from somabot.assembly.exact_cover import SomaProblem
+
+    searches = []
+    solve = SomaProblem.solution_set
+
+    def counted(self):
+        searches.append(self.figure.name)
+        return solve(self)
+
+    monkeypatch.setattr(SomaProblem, "solution_set", counted)
+    monkeypatch.setattr(SomaProblem, "count", lambda self: pytest.fail("solved again"))
+    assert count_assemblable(builtin_figure("cube"), unit=25.4) == (11520, 0)
+    assert searches == ["cube"]
+
+
+def test_the_class_walk_gives_each_solution_a_robot_sequence_of_its_own():
+    """The class's sequence, mapped to each member (A and B trade letters under a
+    reflection), is a robot sequence of that member: the walk both planners share."""
+    from somabot.assembly.exact_cover import SomaProblem
+    from somabot.assembly.figures import Plan
+    from somabot.assembly.robot_plans import class_walk, plan_report
+
+    problem = SomaProblem(builtin_figure("tower"))
+    unique, walk = class_walk(problem)
+    assert (len(walk), unique) == (1520, 760)
+    assert [w[0] for w in walk] == sorted(w[0] for w in walk)
+    assert sum(seq is not None for _, _, seq in walk) == 1360
+    for label, _, seq in walk[::37]:
+        solution = problem.decode_labels(label)
+        if seq is None:
+            assert robot_sequence(solution) is None
+        else:
+            plan_report(Plan("tower", solution), seq)  # raises unless below comes first
+            placed: set = set()
+            for p in seq:
+                assert scan_grasp(solution[p], placed).graspable
+                placed |= solution[p]
+
+
 def test_the_last_part_of_the_cube_needs_a_full_row():
     figure = builtin_figure("cube")
     for sol in all_solutions(figure)[::1001]:

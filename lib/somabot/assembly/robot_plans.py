@@ -15,7 +15,8 @@ and returns the first (in the solver's sorted order) with its order and grasps. 
 test is invariant under the figure's symmetries that keep "up" up (turns about the
 vertical and mirrors in vertical planes): they map rows to rows or columns and keep
 heights, so each solution is tested once per class under that subgroup and the
-answer shared by its images.
+answer shared by its images. :func:`class_walk` is that walk, for this module and for
+the pipeline's planner (:func:`somabot.pipeline.plan.solution_verdicts`).
 """
 
 from __future__ import annotations
@@ -189,6 +190,55 @@ def plan_report(plan: Plan, sequence: Sequence[str], *, unit: float = DEFAULT_UN
     }
 
 
+#: Labels a reflection exchanges (A and B are mirror images of each other).
+_MIRROR = {"A": "B", "B": "A"}
+
+
+def class_walk(problem: SomaProblem, *, unit: float = DEFAULT_UNIT_MM,
+               spread: float = DEFAULT_SPREAD_MM
+               ) -> tuple[int, list[tuple[bytes, bytes, list[str] | None]]]:
+    """Every solution of a figure once, with a robot sequence judged once per class of
+    solutions under the symmetries that keep up up (module docstring): ``(unique,
+    [(label, class key, sequence), ...])`` in the labels' sorted order, ``label`` a
+    solution as ``SomaProblem.solution_set`` gives it, ``sequence`` the class
+    representative's robot sequence mapped to this solution (under a reflection A and B
+    trade shapes, so their letters trade places), or ``None`` when the class has none."""
+    max_run_length(unit, spread)  # bad unit or spread: a clear error before the search
+    everything, unique = problem.solution_set()
+    labels = sorted(everything)
+    if not labels:
+        return unique, []
+    rows = np.frombuffer(b"".join(labels), dtype=np.uint8).reshape(len(labels), problem.n)
+    up = up_preserving_symmetries(problem)
+    images = problem.symmetry_images(rows)[up]  # (|G_up|, n) byte strings
+    first = np.argsort(images, axis=0)[0]  # which symmetry takes each to its class's key
+    canonical = images[first, np.arange(len(labels))].tolist()
+    mirrored = [problem.symmetries[up[k]].reflection for k in first]
+    sequences: dict[bytes, list[str] | None] = {}
+    walk = []
+    for label, canon, mirror in zip(labels, canonical, mirrored, strict=True):
+        if canon not in sequences:
+            sequences[canon] = robot_sequence(problem.decode_labels(canon), unit=unit,
+                                              spread=spread)
+        sequence = sequences[canon]
+        if sequence is not None and mirror:
+            sequence = [_MIRROR.get(p, p) for p in sequence]
+        walk.append((label, canon, sequence))
+    return unique, walk
+
+
+def _assemblable(figure: Figure, unit: float, spread: float) -> tuple[dict, Solution | None]:
+    """The counts of :func:`plan_figure` and the first robot-assemblable solution (in
+    the labels' sorted order), or ``None``: one walk over the classes."""
+    max_run_length(unit, spread)  # bad unit or spread: a clear error before the search
+    problem = SomaProblem(figure)
+    unique, walk = class_walk(problem, unit=unit, spread=spread)
+    assemblable = [label for label, _, sequence in walk if sequence is not None]
+    head = {"figure": figure.name, "solutions": len(walk), "unique": unique,
+            "assemblable_solutions": len(assemblable), "unit_mm": unit, "spread_mm": spread}
+    return head, (problem.decode_labels(assemblable[0]) if assemblable else None)
+
+
 def plan_figure(figure: Figure, *, unit: float = DEFAULT_UNIT_MM,
                 spread: float = DEFAULT_SPREAD_MM) -> dict:
     """Solve a figure and pick a robot-assemblable solution.
@@ -199,49 +249,23 @@ def plan_figure(figure: Figure, *, unit: float = DEFAULT_UNIT_MM,
     the robot's sequence), ``grasps`` per part in sequence order as ``somabot grasp``.
     Raises :class:`PlanError` when no solution can be assembled by the robot.
     """
-    max_run_length(unit, spread)  # validates the parameters
-    problem = SomaProblem(figure)
-    everything, unique = problem.solution_set()
-    labels = sorted(everything)
-    n = len(labels)
-    up = up_preserving_symmetries(problem)
-    verdict: dict[bytes, bool] = {}
-    chosen: tuple[Solution, list[str]] | None = None
-    assemblable = 0
-    if labels:
-        rows = np.frombuffer(b"".join(labels), dtype=np.uint8).reshape(n, problem.n)
-        images = problem.symmetry_images(rows)[up]  # (|G_up|, n) byte strings
-        canonical = np.sort(images, axis=0)[0].tolist()
-        for lab, canon in zip(labels, canonical, strict=True):
-            if canon not in verdict:
-                verdict[canon] = robot_sequence(problem.decode_labels(canon), unit=unit,
-                                                spread=spread) is not None
-            if verdict[canon]:
-                assemblable += 1
-                if chosen is None:
-                    sol = problem.decode_labels(lab)
-                    seq = robot_sequence(sol, unit=unit, spread=spread)
-                    if seq is None:  # the symmetry argument of the module doc fails
-                        raise AssertionError(f"{figure.name}: an assemblable class "
-                                             "representative has no robot sequence")
-                    chosen = (sol, seq)
-    head = {"figure": figure.name, "solutions": n, "unique": unique,
-            "assemblable_solutions": assemblable, "unit_mm": unit, "spread_mm": spread}
-    if chosen is None:
+    head, sol = _assemblable(figure, unit, spread)
+    if sol is None:
+        n = head["solutions"]
         why = "it has no solution" if n == 0 else f"none of its {n} solutions can be built"
         raise PlanError(f"figure {figure.name!r} has no robot-assemblable plan: {why} "
                         f"(unit {unit:g} mm, gripper spread {spread:g} mm)")
-    sol, seq = chosen
+    seq = robot_sequence(sol, unit=unit, spread=spread)  # its own, not its class's, mapped
+    if seq is None:  # the symmetry argument of the module doc fails
+        raise AssertionError(f"{figure.name}: an assemblable class representative has no "
+                             "robot sequence")
     plan = Plan(figure.name, {p: sol[p] for p in PIECE_LETTERS})
     return {**head, **plan_report(plan, seq, unit=unit, spread=spread)}
 
 
 def count_assemblable(figure: Figure, *, unit: float = DEFAULT_UNIT_MM,
                       spread: float = DEFAULT_SPREAD_MM) -> tuple[int, int]:
-    """(solutions, robot-assemblable solutions) of a figure, without raising."""
-    try:
-        out = plan_figure(figure, unit=unit, spread=spread)
-    except PlanError:
-        problem = SomaProblem(figure)
-        return problem.count()[0], 0
-    return out["solutions"], out["assemblable_solutions"]
+    """(solutions, robot-assemblable solutions) of a figure, without raising: one walk,
+    also when none is assemblable."""
+    head, _ = _assemblable(figure, unit, spread)
+    return head["solutions"], head["assemblable_solutions"]

@@ -156,9 +156,6 @@ HOW_PARTS_ARRIVE = ("by codes at the interim place through poses that stand alon
                     "grasps that fit, then top-down, or with a last turn into the assembly "
                     "whose grasp the scanning rule admits there")
 
-#: Labels a reflection exchanges (A and B are mirror images of each other).
-_MIRROR = {"A": "B", "B": "A"}
-
 #: A solution's verdict in the one walk over a figure's solutions (the first reason
 #: it cannot be built, in the order the conditions are checked).
 BUILDABLE, NOT_ASSEMBLABLE = "buildable", "not assemblable"
@@ -231,33 +228,15 @@ def solution_verdicts(figure: Figure, cost: CostModel = DEFAULT_COST, *,
     the last for the buildable solutions."""
     max_run_length(unit, spread)  # bad unit or spread: a clear error before the search
     problem = exact_cover.SomaProblem(figure)
-    everything, unique = problem.solution_set()
-    labels = sorted(everything)
+    unique, walk = robot_plans.class_walk(problem, unit=unit, spread=spread)
     verdicts: dict[bytes, str] = {}
     orders: dict[bytes, list] = {}  # label -> the robot sequence it was judged buildable in
-    if not labels:
-        return problem, verdicts, unique, orders
-    rows = np.frombuffer(b"".join(labels), dtype=np.uint8).reshape(len(labels), problem.n)
-    up = robot_plans.up_preserving_symmetries(problem)
-    images = problem.symmetry_images(rows)[up]
-    first = np.argsort(images, axis=0)[0]  # which symmetry takes each to its class's key
-    canonical = images[first, np.arange(len(labels))].tolist()
-    # A reflection maps A's cells onto B's shape: the images exchange the two labels.
-    mirrored = [problem.symmetries[up[k]].reflection for k in first]
-    # per class: a robot sequence (the symmetries map it to one of every member) or None
-    sequences: dict[bytes, list | None] = {}
     stands: dict[bytes, bool] = {}  # per class, judged only when it matters
-    for label, canon, mirror in zip(labels, canonical, mirrored, strict=True):
-        if canon not in sequences:
-            rep = problem.decode_labels(canon)
-            sequences[canon] = robot_plans.robot_sequence(rep, unit=unit, spread=spread)
-        if sequences[canon] is None:
+    for label, canon, sequence in walk:
+        if sequence is None:
             verdicts[label] = NOT_ASSEMBLABLE
-            continue
-        sequence = [_MIRROR.get(p, p) for p in sequences[canon]] if mirror else \
-            sequences[canon]
-        if (order := reachable_order(problem.decode_labels(label), sequence, cost,
-                                     unit=unit, spread=spread)) is None:
+        elif (order := reachable_order(problem.decode_labels(label), sequence, cost,
+                                       unit=unit, spread=spread)) is None:
             verdicts[label] = UNREACHABLE
         else:
             if canon not in stands:
