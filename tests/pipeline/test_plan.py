@@ -341,3 +341,23 @@ def test_the_builder_says_a_plan_is_built_turned():
     assert said.startswith("a valid plan, but the robot cannot build it: "), said
     assert said.endswith("(as drawn; none of its 23 turns onto a face of the table or "
                          "about the vertical can be built either)"), said
+
+
+def test_the_plan_report_is_the_json_it_was_before_it_was_typed():
+    """The pipeline carries the plan report as typed objects (``PlanReport``, its
+    ``GraspScan``s) and makes JSON only in ``to_dict``: the JSON is what the dict the
+    pipeline used to carry and edit said, for the cube and for a plan whose last turn
+    chooses a grasp (``plan_reports.json``, written by the code before the change;
+    write it again from ``to_dict()`` only when the plans themselves change)."""
+    import json
+
+    from somabot.assembly.figures import load_figure
+    from somabot.pipeline.plan import plan_of
+
+    here = Path(__file__).parent
+    expected = json.loads((here / "plan_reports.json").read_text())
+    for name, ap in (("cube", plan_assembly(builtin_figure("cube"))),
+                     ("cube_last_turn.txt", plan_of(load_figure(here / "cube_last_turn.txt")))):
+        data = ap.to_dict()
+        assert json.dumps({k: data[k] for k in expected[name]}, indent=1) == \
+            json.dumps(expected[name], indent=1), name

@@ -22,6 +22,7 @@ the pipeline's planner (:func:`somabot.pipeline.plan.solution_verdicts`).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
@@ -31,6 +32,7 @@ from somabot.assembly.figures import Figure, Plan, format_plan
 from somabot.assembly.grasp import (
     DEFAULT_SPREAD_MM,
     DEFAULT_UNIT_MM,
+    GraspScan,
     has_grasp,
     max_run_length,
     projections,
@@ -168,9 +170,32 @@ def placements_json(parts: Mapping[str, Shape]) -> dict[str, list[list[int]]]:
             for p in parts}
 
 
-def plan_report(plan: Plan, sequence: Sequence[str], *, unit: float = DEFAULT_UNIT_MM,
-                spread: float = DEFAULT_SPREAD_MM) -> dict:
-    """Placements, order, support and grasps of one plan in a given sequence, as JSON.
+@dataclass(frozen=True)
+class PlanReport:
+    """One plan in a given sequence: its placements, order, what hangs, and each part's
+    grasp scan in sequence order (typed; :meth:`to_dict` is the JSON)."""
+
+    plan: Plan
+    order: AssemblyOrder
+    hanging: list[str]
+    scans: tuple[GraspScan, ...]
+
+    def scan_of(self, part: str) -> GraspScan:
+        return next(s for s in self.scans if s.part == part)
+
+    def to_dict(self) -> dict:
+        return {
+            "plan": format_plan(self.plan),
+            "placements": placements_json(self.plan.parts),
+            "order": self.order.to_dict(),
+            "hanging": list(self.hanging),
+            "grasps": [s.to_dict() for s in self.scans],
+        }
+
+
+def report_of(plan: Plan, sequence: Sequence[str], *, unit: float = DEFAULT_UNIT_MM,
+              spread: float = DEFAULT_SPREAD_MM) -> PlanReport:
+    """Placements, order, support and grasps of one plan in a given sequence.
 
     The sequence must list every part once, each after the parts below it
     (:class:`PlanError` otherwise).
@@ -181,13 +206,14 @@ def plan_report(plan: Plan, sequence: Sequence[str], *, unit: float = DEFAULT_UN
                         "part once, each after the parts below it")
     order = AssemblyOrder(True, sorted(graph.edges), list(sequence), [])
     scans = scan_plan(plan, sequence, unit=unit, spread=spread)
-    return {
-        "plan": format_plan(plan),
-        "placements": placements_json(plan.parts),
-        "order": order.to_dict(),
-        "hanging": hanging_parts(plan, sequence),
-        "grasps": [s.to_dict() for s in scans],
-    }
+    return PlanReport(plan, order, hanging_parts(plan, sequence), tuple(scans))
+
+
+def plan_report(plan: Plan, sequence: Sequence[str], *, unit: float = DEFAULT_UNIT_MM,
+                spread: float = DEFAULT_SPREAD_MM) -> dict:
+    """:func:`report_of` as JSON: ``{"plan", "placements", "order", "hanging",
+    "grasps"}``."""
+    return report_of(plan, sequence, unit=unit, spread=spread).to_dict()
 
 
 #: Labels a reflection exchanges (A and B are mirror images of each other).

@@ -216,13 +216,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
     ]
     for p in ap.sequence:
         r = ap.routes[p]
-        scan = next(g for g in data["grasps"] if g["part"] == p)
-        cand = scan["candidates"][scan["chosen"]]
+        scan = ap.report.scan_of(p)
         lines.append(
             f"  {p}: tray pose {r.initial} -> {r.final}"
             f" by {' '.join(r.codes) or '(none)'}"
             f"{' (the last one a turn into the assembly)' if r.last_turn else ''}; placed "
-            f"with fingers along {cand['axis']} at layer {scan['layer']}"
+            f"with fingers along {scan.chosen_candidate.axis} at layer {scan.layer}"
         )
     if args.program:
         lines.append(f"robot program written to {args.program}")

@@ -25,7 +25,7 @@ per class of solutions symmetric about the vertical where the verdict cannot dif
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 
 import networkx as nx
@@ -33,7 +33,7 @@ import numpy as np
 
 from somabot.assembly import exact_cover, robot_plans
 from somabot.assembly.figures import Figure, Plan, labelled_parts, soma_plan_faults
-from somabot.assembly.grasp import candidate_runs, max_run_length, scan_plan
+from somabot.assembly.grasp import GraspScan, candidate_runs, max_run_length, scan_plan
 from somabot.assembly.order import hanging_parts, on_top_of_graph, terminal_vertex_sequence
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES
 from somabot.errors import NoBuildablePlan, PlanError
@@ -116,7 +116,7 @@ class AssemblyPlan:
     sequence: tuple[str, ...]
     orientations: dict[str, int]  # piece -> orientation number in the assembly
     routes: dict[str, PartRoute]
-    report: dict  # the assembly unit's plan report (placements, order, grasps)
+    report: robot_plans.PlanReport  # the assembly unit's: placements, order, grasps
     counts: dict[str, int]
     #: How a given plan was turned to be built (``None``: as drawn, or solved).
     turn: Turn | None = None
@@ -124,7 +124,7 @@ class AssemblyPlan:
     def to_dict(self) -> dict:
         return {
             **self.counts,
-            **self.report,
+            **self.report.to_dict(),
             "figure": self.figure,
             "poses": {p: self.orientations[p] for p in self.sequence},
             "routes": [self.routes[p].to_dict() for p in self.sequence],
@@ -409,21 +409,23 @@ def _faults_as_drawn(plan: Plan, cost: CostModel, unit: float, spread: float):
 
 
 def _report(plan: Plan, sequence, routes: dict[str, PartRoute], unit: float,
-            spread: float) -> dict:
+            spread: float) -> robot_plans.PlanReport:
     """The assembly unit's plan report, with the grasp of each part placed by a last
     turn marked as the chosen one (the turn decides where the fingers are)."""
-    report = robot_plans.plan_report(plan, sequence, unit=unit, spread=spread)
-    for scan in report["grasps"]:
-        route = routes[scan["part"]]
-        if route.last_turn is None:
-            continue
-        cells = plan.parts[scan["part"]]
-        for k, cand in enumerate(scan["candidates"]):
-            if _turn_fits(scan["part"], route, cells,
-                          {(cand["axis"], tuple(sorted(tuple(c) for c in cand["cells"])))}):
-                scan["chosen"] = k
-                break
-    return report
+    report = robot_plans.report_of(plan, sequence, unit=unit, spread=spread)
+    return replace(report, scans=tuple(_turns_grasp(s, routes[s.part], plan.parts[s.part])
+                                       for s in report.scans))
+
+
+def _turns_grasp(scan: GraspScan, route: PartRoute, cells) -> GraspScan:
+    """The scan with the candidate chosen that a last turn's grasp, followed into the
+    assembly, is (the scan as it is for a part that comes by no last turn)."""
+    if route.last_turn is None:
+        return scan
+    for k, cand in enumerate(scan.candidates):
+        if _turn_fits(scan.part, route, cells, {(cand.axis, tuple(sorted(cand.cells)))}):
+            return replace(scan, chosen=k)
+    return scan
 
 
 def _order_faults(plan: Plan, unit: float, spread: float) -> list[str]:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from somabot.assembly.grasp import GraspScan
 from somabot.assembly.pieces import PIECES
 from somabot.errors import PlanError
 from somabot.pipeline import workspace
@@ -172,7 +173,6 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
     w = _Writer()
     w.b.comment(f"somabot: robot program assembling figure {ap.figure!r}")
     w.b.comment(f"order: {' '.join(ap.sequence)}; units of {UNIT:g} mm")
-    grasps = {g["part"]: g for g in ap.report["grasps"]}
     for k, part in enumerate(ap.sequence, start=1):
         ref = sorted(PIECES[part])
         route = ap.routes[part]
@@ -182,21 +182,9 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
         placed = sorted(ap.plan.parts[part])
         mins = np.min(np.array(placed), axis=0)
         final_origin = tuple(np.asarray(site) + mins * UNIT)
-        if route.all_steps:
-            # 1. to the interim place, gripped from above (the first code's run if it
-            # can be gripped so)
-            grip = _carry_grip(route.all_steps[0].grip, cells)
-            dest = workspace.interim_place(cells).origin
-            src_w, dst_w = _cells_world(here, cells), _cells_world(dest, cells)
-            transfer_closing = np.asarray(grip.closing, float)
-            _squeeze(w, part, orient, cells, here, _across(transfer_closing))
-            _transfer(w, part, _centre(src_w[c] for c in grip.cells),
-                      _centre(dst_w[c] for c in grip.cells), transfer_closing, safe_z,
-                      f"part {part} ({k}/{len(ap.sequence)}): tray -> interim place, "
-                      f"orientation {orient}; it needs {len(route.codes)} re-orientation(s) "
-                      f"{' '.join(route.codes)} to reach orientation {route.final}",
-                      len(grip.cells), orient, dest)
-            here = dest
+        which = f"part {part} ({k}/{len(ap.sequence)})"
+        if route.all_steps:  # 1. to the interim place
+            here = _to_interim_place(w, part, route, cells, here, safe_z, which)
         for step in route.steps:
             _squeeze(w, part, orient, cells, here, _across(step.grip.closing))
             here, cells = _code_step(w, part, step, cells, here, ref)
@@ -206,29 +194,52 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
             step = route.last_turn
             _squeeze(w, part, orient, cells, here, _across(step.grip.closing))
             _last_turn(w, part, step, cells, here, normalize(np.array(placed)), final_origin,
-                       safe_z, f"part {part} ({k}/{len(ap.sequence)}): into the assembly "
-                       f"by its last turn")
+                       safe_z, f"{which}: into the assembly by its last turn")
             continue
         # 3. into the assembly with the scanned grasp
-        scan = grasps[part]
-        cand = scan["candidates"][scan["chosen"]]
-        run_fig = [(x, y, scan["layer"]) for x, y in cand["cells"]]
-        run_local = [tuple(int(v) for v in np.array(c) - mins) for c in run_fig]
-        here_w = _cells_world(here, cells)
-        # The part's orientation here equals its orientation in the assembly up to its
-        # symmetry, so the scanned run is on it at the same cells.
-        closing = np.array([1.0, 0.0, 0.0]) if cand["axis"] == "x" else np.array([0.0, 1.0, 0.0])
-        _squeeze(w, part, orient, cells, here, _across(closing))
-        tcp_from = _centre(here_w[c] for c in run_local)
-        tcp_to = _centre(np.array(workspace.cell_position(site, c)) for c in run_fig)
-        _transfer(w, part, tcp_from, tcp_to, closing, safe_z,
-                  f"part {part} ({k}/{len(ap.sequence)}): into the assembly, "
-                  f"orientation {orient}, "
-                  f"top layer z = {scan['layer']}, fingers closing along {cand['axis']} "
-                  f"across {len(cand['cells'])} cube(s) (grasp scanning)", len(cand["cells"]),
-                  orient, final_origin)
+        _into_assembly(w, part, ap.report.scan_of(part), orient, cells, here, mins, site,
+                       final_origin, safe_z, which)
     w.b.blank().comment("done: back home").move("HOME")
     return ProgramText(w.b.text(), w.checkpoints)
+
+
+def _to_interim_place(w: _Writer, part: str, route, cells, here, safe_z: float,
+                      which: str):
+    """Carry a part from the tray to the interim place, gripped from above (the first
+    code's run if it can be gripped so). Returns its origin there."""
+    orient = route.initial
+    grip = _carry_grip(route.all_steps[0].grip, cells)
+    dest = workspace.interim_place(cells).origin
+    src_w, dst_w = _cells_world(here, cells), _cells_world(dest, cells)
+    closing = np.asarray(grip.closing, float)
+    _squeeze(w, part, orient, cells, here, _across(closing))
+    _transfer(w, part, _centre(src_w[c] for c in grip.cells),
+              _centre(dst_w[c] for c in grip.cells), closing, safe_z,
+              f"{which}: tray -> interim place, orientation {orient}; it needs "
+              f"{len(route.codes)} re-orientation(s) {' '.join(route.codes)} to reach "
+              f"orientation {route.final}", len(grip.cells), orient, dest)
+    return dest
+
+
+def _into_assembly(w: _Writer, part: str, scan: GraspScan, orient: int, cells, here, mins,
+                   site, final_origin, safe_z: float, which: str) -> None:
+    """Pick the part where it stands with the grasp that grasp scanning chose and lower
+    it top-down into its place."""
+    cand = scan.chosen_candidate
+    run_fig = [(x, y, scan.layer) for x, y in cand.cells]
+    run_local = [tuple(int(v) for v in np.array(c) - mins) for c in run_fig]
+    here_w = _cells_world(here, cells)
+    # The part's orientation here equals its orientation in the assembly up to its
+    # symmetry, so the scanned run is on it at the same cells.
+    closing = np.array([1.0, 0.0, 0.0]) if cand.axis == "x" else np.array([0.0, 1.0, 0.0])
+    _squeeze(w, part, orient, cells, here, _across(closing))
+    tcp_from = _centre(here_w[c] for c in run_local)
+    tcp_to = _centre(np.array(workspace.cell_position(site, c)) for c in run_fig)
+    _transfer(w, part, tcp_from, tcp_to, closing, safe_z,
+              f"{which}: into the assembly, orientation {orient}, "
+              f"top layer z = {scan.layer}, fingers closing along {cand.axis} "
+              f"across {len(cand.cells)} cube(s) (grasp scanning)", len(cand.cells),
+              orient, final_origin)
 
 
 def _across(closing) -> int:
