@@ -93,7 +93,9 @@ def _summary(run: AssemblyRun) -> str:
         f"{counts['assemblable_solutions']} stackable top-down with grasps, "
         f"{counts['buildable_solutions']} also buildable (every part brought from the tray "
         "into its pose). "
-        f"Simulated {d['sim_seconds']:.1f} s in {d['wall_seconds']:.1f} s of wall time.</p>"
+        + ("" if run.plan.turn is None else "The plan could not be built as drawn; "
+           f"{html.escape(run.plan.turn.describe())} (turn {run.plan.turn.number}), it was. ")
+        + f"Simulated {d['sim_seconds']:.1f} s in {d['wall_seconds']:.1f} s of wall time.</p>"
         f"{failed}<table><tr><th>piece</th><th>position error (mm)</th>"
         f"<th>angle error (deg)</th><th>within 2 mm, 3 deg</th></tr>{rows}</table>"
     )
