@@ -21,6 +21,9 @@ first that needs no last turn, if there is one) and
 counts how many solutions are assemblable (1.) and buildable (1., 2. and 3.), from one
 walk over the solutions with one verdict each (:func:`solution_verdicts`), judged once
 per class of solutions symmetric about the vertical where the verdict cannot differ.
+
+:func:`plan_for` builds a given plan by the same three conditions, as drawn or, where
+the robot cannot build it so, turned as a whole (:mod:`somabot.pipeline.turns`).
 """
 
 from __future__ import annotations
