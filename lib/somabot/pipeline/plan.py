@@ -21,11 +21,14 @@ first that needs no last turn, if there is one) and
 counts how many solutions are assemblable (1.) and buildable (1., 2. and 3.), from one
 walk over the solutions with one verdict each (:func:`solution_verdicts`), judged once
 per class of solutions symmetric about the vertical where the verdict cannot differ.
+
+:func:`plan_for` builds a given plan by the same three conditions, as drawn or, where
+the robot cannot build it so, turned as a whole (:mod:`somabot.pipeline.turns`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 
 import networkx as nx
@@ -33,11 +36,11 @@ import numpy as np
 
 from somabot.assembly import exact_cover, robot_plans
 from somabot.assembly.figures import Figure, Plan, labelled_parts, soma_plan_faults
-from somabot.assembly.grasp import candidate_runs, max_run_length, scan_plan
+from somabot.assembly.grasp import GraspScan, candidate_runs, max_run_length, scan_plan
 from somabot.assembly.order import hanging_parts, on_top_of_graph, terminal_vertex_sequence
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES
 from somabot.errors import NoBuildablePlan, PlanError
-from somabot.pipeline import workspace
+from somabot.pipeline import turns, workspace
 from somabot.pipeline.reorient import (
     SPREAD_MM,
     PartRoute,
@@ -46,6 +49,7 @@ from somabot.pipeline.reorient import (
     route_options,
     turned_run,
 )
+from somabot.pipeline.turns import Turn
 from somabot.rotation.objects import normalize
 from somabot.rotation.routes import DEFAULT_COST, CostModel
 from somabot.workcell import UNIT
@@ -115,17 +119,20 @@ class AssemblyPlan:
     sequence: tuple[str, ...]
     orientations: dict[str, int]  # piece -> orientation number in the assembly
     routes: dict[str, PartRoute]
-    report: dict  # the assembly unit's plan report (placements, order, grasps)
+    report: robot_plans.PlanReport  # the assembly unit's: placements, order, grasps
     counts: dict[str, int]
+    #: How a given plan was turned to be built (``None``: as drawn, or solved).
+    turn: Turn | None = None
 
     def to_dict(self) -> dict:
         return {
             **self.counts,
-            **self.report,
+            **self.report.to_dict(),
             "figure": self.figure,
             "poses": {p: self.orientations[p] for p in self.sequence},
             "routes": [self.routes[p].to_dict() for p in self.sequence],
             "workspace": workspace.layout({p: r.initial for p, r in self.routes.items()}),
+            "turn": None if self.turn is None else self.turn.to_dict(),
         }
 
 
@@ -151,9 +158,6 @@ def _stands(solution: dict) -> bool:
 HOW_PARTS_ARRIVE = ("by codes at the interim place through poses that stand alone, with "
                     "grasps that fit, then top-down, or with a last turn into the assembly "
                     "whose grasp the scanning rule admits there")
-
-#: Labels a reflection exchanges (A and B are mirror images of each other).
-_MIRROR = {"A": "B", "B": "A"}
 
 #: A solution's verdict in the one walk over a figure's solutions (the first reason
 #: it cannot be built, in the order the conditions are checked).
@@ -227,33 +231,15 @@ def solution_verdicts(figure: Figure, cost: CostModel = DEFAULT_COST, *,
     the last for the buildable solutions."""
     max_run_length(unit, spread)  # bad unit or spread: a clear error before the search
     problem = exact_cover.SomaProblem(figure)
-    everything, unique = problem.solution_set()
-    labels = sorted(everything)
+    unique, walk = robot_plans.class_walk(problem, unit=unit, spread=spread)
     verdicts: dict[bytes, str] = {}
     orders: dict[bytes, list] = {}  # label -> the robot sequence it was judged buildable in
-    if not labels:
-        return problem, verdicts, unique, orders
-    rows = np.frombuffer(b"".join(labels), dtype=np.uint8).reshape(len(labels), problem.n)
-    up = robot_plans.up_preserving_symmetries(problem)
-    images = problem.symmetry_images(rows)[up]
-    first = np.argsort(images, axis=0)[0]  # which symmetry takes each to its class's key
-    canonical = images[first, np.arange(len(labels))].tolist()
-    # A reflection maps A's cells onto B's shape: the images exchange the two labels.
-    mirrored = [problem.symmetries[up[k]].reflection for k in first]
-    # per class: a robot sequence (the symmetries map it to one of every member) or None
-    sequences: dict[bytes, list | None] = {}
     stands: dict[bytes, bool] = {}  # per class, judged only when it matters
-    for label, canon, mirror in zip(labels, canonical, mirrored, strict=True):
-        if canon not in sequences:
-            rep = problem.decode_labels(canon)
-            sequences[canon] = robot_plans.robot_sequence(rep, unit=unit, spread=spread)
-        if sequences[canon] is None:
+    for label, canon, sequence in walk:
+        if sequence is None:
             verdicts[label] = NOT_ASSEMBLABLE
-            continue
-        sequence = [_MIRROR.get(p, p) for p in sequences[canon]] if mirror else \
-            sequences[canon]
-        if (order := reachable_order(problem.decode_labels(label), sequence, cost,
-                                     unit=unit, spread=spread)) is None:
+        elif (order := reachable_order(problem.decode_labels(label), sequence, cost,
+                                       unit=unit, spread=spread)) is None:
             verdicts[label] = UNREACHABLE
         else:
             if canon not in stands:
@@ -330,24 +316,28 @@ def plan_assembly(figure: Figure, cost: CostModel = DEFAULT_COST, *,
 
 
 def plan_of(figure: Figure, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT,
-            spread: float = SPREAD_MM) -> AssemblyPlan:
+            spread: float = SPREAD_MM, as_drawn: bool = False) -> AssemblyPlan:
     """The robot's plan of what a figure file says: a plan (cells labelled by piece) is
-    built as drawn or refused with every reason (:func:`plan_for`), never re-solved; only
-    a bare figure (``#`` cells only) is solved (:func:`plan_assembly`)."""
+    built as drawn, else turned, or refused with every reason (:func:`plan_for`), never
+    re-solved; only a bare figure (``#`` cells only) is solved (:func:`plan_assembly`)."""
     if not figure.labels:
         return plan_assembly(figure, cost, unit=unit, spread=spread)
     unlabelled = [c for c in figure.cells if c not in figure.labels]
     return plan_for(Plan(figure.name, labelled_parts(figure)), cost, unit=unit, spread=spread,
-                    unlabelled=unlabelled)
+                    unlabelled=unlabelled, as_drawn=as_drawn)
 
 
 def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT,
-             spread: float = SPREAD_MM, unlabelled=()) -> AssemblyPlan:
-    """The robot's plan for a given assembly plan (e.g. one made by hand), built as drawn:
-    its order, routes and grasps. Raises :class:`PlanError` listing every reason the
-    robot cannot build it: not the seven Soma pieces (``unlabelled``: cells of the
-    drawing left ``#``), no top-down order with support and grasps, a part that would
-    tip over, a part that cannot be re-oriented from the tray.
+             spread: float = SPREAD_MM, unlabelled=(), as_drawn: bool = False
+             ) -> AssemblyPlan:
+    """The robot's plan for a given assembly plan (e.g. one made by hand): its order,
+    routes and grasps, built as drawn if the robot can, else turned as a whole onto
+    another face or about the vertical (the first of :func:`somabot.pipeline.turns.turns`
+    it can build; ``turn`` of the result says which; ``as_drawn=True`` tries no turn).
+    Raises :class:`PlanError` listing every reason the robot cannot build it as drawn:
+    not the seven Soma pieces (``unlabelled``: cells of the drawing left ``#``; then no
+    turn is tried), no top-down order with support and grasps, a part that would tip
+    over, a part that cannot be re-oriented from the tray.
 
     The reasons it shares with ``somabot.grading.plans.plan_faults`` (pieces, cycle,
     support, grasps) are judged the same way and said in the same words."""
@@ -357,6 +347,45 @@ def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT,
         raise PlanError(refuse + f"the robot builds plans of the seven Soma pieces "
                         f"{' '.join(PIECE_LETTERS)}, each labelled by its letter: "
                         + "; ".join(pieces))
+    faults, sequence, routes = _faults_as_drawn(plan, cost, unit, spread)
+    turn = None
+    if faults:
+        tried = [] if as_drawn else turns.turns(plan.cells)[1:]
+        for turn in tried:
+            plan_t = turn.apply(plan)
+            if (built := _built(dict(plan_t.parts), cost, unit, spread)) is not None:
+                plan, (sequence, routes) = plan_t, built
+                break
+        else:
+            either = (f" (as drawn; none of its {len(tried)} turns onto a face of the table "
+                      "or about the vertical can be built either)" if tried else "")
+            raise PlanError(refuse + "; ".join(faults) + either)
+    report = _report(plan, sequence, routes, unit, spread)
+    poses = {p: _pose(p, plan.parts[p]) for p in PIECE_LETTERS}
+    # The counts are of the one plan given, built as drawn or turned (nothing was solved).
+    counts = {"solutions": 1, "unique": 1, "assemblable_solutions": 1,
+              "buildable_solutions": 1, "unit_mm": unit, "spread_mm": spread,
+              "given_plan": True}
+    return AssemblyPlan(plan.name, plan, tuple(sequence), poses, routes, report, counts, turn)
+
+
+def _built(solution: dict, cost: CostModel, unit: float, spread: float):
+    """``(sequence, routes)`` if the robot can build the solution, else ``None``: the
+    verdict of :func:`_faults_as_drawn` without its reasons."""
+    sequence = robot_plans.robot_sequence(solution, unit=unit, spread=spread)
+    if sequence is None or not _stands(solution):
+        return None
+    order = reachable_order(solution, sequence, cost, unit=unit, spread=spread)
+    if order is None:
+        return None
+    routes = choose_routes(solution, order, cost, unit=unit, spread=spread)
+    return (order, routes) if all(r is not None for r in routes.values()) else None
+
+
+def _faults_as_drawn(plan: Plan, cost: CostModel, unit: float, spread: float):
+    """Every reason the robot cannot build a plan of the seven pieces as drawn, with the
+    sequence and routes it is built in when there is none: ``(faults, sequence,
+    routes)``."""
     solution = dict(plan.parts)
     faults = []
     sequence = robot_plans.robot_sequence(solution, unit=unit, spread=spread)
@@ -379,33 +408,27 @@ def plan_for(plan: Plan, cost: CostModel = DEFAULT_COST, *, unit: float = UNIT,
     if stuck:
         faults.append(f"the pose of part(s) {' '.join(stuck)} in the assembly cannot be "
                       f"reached from any tray pose ({HOW_PARTS_ARRIVE})")
-    if faults:
-        raise PlanError(refuse + "; ".join(faults))
-    report = _report(plan, sequence, routes, unit, spread)
-    poses = {p: _pose(p, solution[p]) for p in PIECE_LETTERS}
-    # The counts are of the one plan given, built as drawn (nothing was solved).
-    counts = {"solutions": 1, "unique": 1, "assemblable_solutions": 1,
-              "buildable_solutions": 1, "unit_mm": unit, "spread_mm": spread,
-              "given_plan": True}
-    return AssemblyPlan(plan.name, plan, tuple(sequence), poses, routes, report, counts)
+    return faults, sequence, routes
 
 
 def _report(plan: Plan, sequence, routes: dict[str, PartRoute], unit: float,
-            spread: float) -> dict:
+            spread: float) -> robot_plans.PlanReport:
     """The assembly unit's plan report, with the grasp of each part placed by a last
     turn marked as the chosen one (the turn decides where the fingers are)."""
-    report = robot_plans.plan_report(plan, sequence, unit=unit, spread=spread)
-    for scan in report["grasps"]:
-        route = routes[scan["part"]]
-        if route.last_turn is None:
-            continue
-        cells = plan.parts[scan["part"]]
-        for k, cand in enumerate(scan["candidates"]):
-            if _turn_fits(scan["part"], route, cells,
-                          {(cand["axis"], tuple(sorted(tuple(c) for c in cand["cells"])))}):
-                scan["chosen"] = k
-                break
-    return report
+    report = robot_plans.report_of(plan, sequence, unit=unit, spread=spread)
+    return replace(report, scans=tuple(_turns_grasp(s, routes[s.part], plan.parts[s.part])
+                                       for s in report.scans))
+
+
+def _turns_grasp(scan: GraspScan, route: PartRoute, cells) -> GraspScan:
+    """The scan with the candidate chosen that a last turn's grasp, followed into the
+    assembly, is (the scan as it is for a part that comes by no last turn)."""
+    if route.last_turn is None:
+        return scan
+    for k, cand in enumerate(scan.candidates):
+        if _turn_fits(scan.part, route, cells, {(cand.axis, tuple(sorted(cand.cells)))}):
+            return replace(scan, chosen=k)
+    return scan
 
 
 def _order_faults(plan: Plan, unit: float, spread: float) -> list[str]:
