@@ -115,3 +115,15 @@ def test_utf8_bom_and_crlf_files_load(tmp_path):
     p = tmp_path / "bom.txt"
     p.write_bytes(b"\xef\xbb\xbf; comment\r\n##\r\n\r\n#.\r\n")
     assert load_figure(p).cells == {(0, 0, 0), (1, 0, 0), (0, 0, 1)}
+
+
+def test_labels_that_are_no_piece_are_one_fault():
+    """Many stray letters are named in one fault, the piece letters said once (the
+    message repeated "the letters are V L T Z A B P" once per stray label)."""
+    from somabot.assembly.figures import soma_plan_faults
+
+    faults = soma_plan_faults({"Q": [(0, 0, 0)], "W": [(1, 0, 0)], "T": [(2, 0, 0)]})
+    strays = [f for f in faults if "Soma piece" in f and "letters" in f]
+    assert strays == ["'Q', 'W' are not Soma pieces; the letters are V L T Z A B P"]
+    one = soma_plan_faults({"Q": [(0, 0, 0)]})[0]
+    assert one == "'Q' is not a Soma piece; the letters are V L T Z A B P"

@@ -248,12 +248,13 @@ def soma_plan_faults(parts: Mapping[str, Iterable[Cell]],
     if unlabelled:
         faults.append(f"{len(unlabelled)} cell(s) are '#' without a piece letter: "
                       f"{_cells_text(unlabelled)}")
-    for lab in sorted(parts):
+    strangers = sorted(lab for lab in parts if lab not in PIECE_LETTERS)
+    if strangers:  # one fault for them all: the letters are said once
+        names = ", ".join(repr(lab) for lab in strangers)
+        verb = "is not a Soma piece" if len(strangers) == 1 else "are not Soma pieces"
+        faults.append(f"{names} {verb}; the letters are {' '.join(PIECE_LETTERS)}")
+    for lab in sorted(set(parts) - set(strangers)):
         cells = set(parts[lab])
-        if lab not in PIECE_LETTERS:
-            faults.append(f"{lab!r} is not a Soma piece; the letters are "
-                          f"{' '.join(PIECE_LETTERS)}")
-            continue
         comps = connected_components(cells)
         if len(comps) > 1:
             faults.append(f"piece {lab} is used in {len(comps)} separate places; each piece "
