@@ -1,6 +1,11 @@
-"""The MJCF work cell: structure (classes, names, keyframe), parts, and the shipped copy."""
+"""The MJCF work cell: the static files and what MjSpec adds, the same model as the
+generated MJCF it replaced, no MuJoCo warnings, structure (classes, names, keyframe),
+parts, torque limits."""
 
+import json
+import math
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -9,7 +14,14 @@ import pytest
 from somabot import workcell
 from somabot.robot import kinematics as K
 from somabot.sim import model as M
+from somabot.sim import scene as S
 from somabot.sim.scene import Part, Scene, cube, pedestal
+
+#: The model as ``model.mjcf`` generated it as text, before the static files and MjSpec:
+#: the MJCF of four scenes (empty, the built-in ``ab`` and ``interim``, and the seven Soma
+#: pieces in their tray with the pedestal) and the scenes as JSON.
+GENERATED = Path(__file__).parent / "data" / "mjcf_generated"
+SCENES = ("empty", "ab", "interim", "tray")
 
 
 def test_named_joints_actuators_and_home_keyframe():
@@ -32,7 +44,8 @@ def test_named_joints_actuators_and_home_keyframe():
 def test_default_classes_and_visual_vs_collision():
     root = ET.fromstring(M.mjcf())
     classes = {e.get("class") for e in root.iter("default") if e.get("class")}
-    assert {"arm", "visual", "collision", "pad", "part", "marking", "fixture"} <= classes
+    assert {"arm", "visual", "collision", "pad", "finger", "motor", "part", "marking",
+                "fixture"} <= classes
     m = M.build_scene()
     for g in range(m.ngeom):
         if m.geom_group[g] == 2:  # visual: never collides
@@ -76,12 +89,6 @@ def test_polycube_part_is_one_body_of_boxes():
     assert m.body_mass[body] == pytest.approx(4 * 0.008)
 
 
-def test_shipped_mjcf_is_the_generated_one():
-    shipped = (M.MJCF_DIR / "workcell.xml").read_text()
-    assert shipped == M.mjcf(Scene())
-    mujoco.MjModel.from_xml_path(str(M.MJCF_DIR / "workcell.xml"))
-
-
 def test_a_resting_part_sleeps_and_the_arm_never_does():
     """Island sleeping (model.SLEEP): the cube at rest on the table falls asleep within
     0.2 s; the actuated arm stays awake. (That a touch wakes it is shown by every
@@ -105,12 +112,11 @@ def _push_against_a_block(limits: dict) -> tuple[np.ndarray, float]:
     physics step for 1.5 s, and where the shoulder ended."""
     block = pedestal()
     block = type(block)("block", (350.0, 0.0, 430.0), (100.0, 100.0, 100.0))  # bottom z 380
-    saved = dict(M.TORQUE_LIMITS)
-    M.TORQUE_LIMITS.update(limits)
-    try:
-        m = M.build_scene(Scene((), (block,)))
-    finally:
-        M.TORQUE_LIMITS.update(saved)
+    s = M.spec(Scene((), (block,)))
+    for j, limit in limits.items():  # a stronger motor: actuator and joint
+        s.actuator(j).forcerange = [-limit, limit]
+        s.joint(j).actfrcrange = [-limit, limit]
+    m = M.compile_spec(s)
     d = mujoco.MjData(m)
     d.qpos[:] = 0.0  # the arm straight out along +X at shoulder height (349 mm)
     d.ctrl[:] = 0.0
@@ -145,3 +151,133 @@ def test_every_arm_actuator_is_force_limited_to_its_motor():
         jnt = m.joint(j)
         assert m.jnt_actgravcomp[jnt.id]  # the links' weight counts against the limit
         assert tuple(m.jnt_actfrcrange[jnt.id]) == pytest.approx((-limit, limit))
+
+
+# -- the static files and MjSpec: the same model as the generated MJCF ---------------------
+
+def _scene(name: str) -> Scene:
+    return S.from_dict(json.loads((GENERATED / f"{name}.json").read_text()))
+
+
+def _differences(old: mujoco.MjModel, new: mujoco.MjModel, tol: float) -> list[str]:
+    """Every array and number of two compiled models (and their options) that differs:
+    integers and names at all, reals by more than ``tol``."""
+    out = []
+    for owner, a, b in [("", old, new), ("opt.", old.opt, new.opt)]:
+        for name in dir(a):
+            if name.startswith("_") or callable(x := getattr(a, name)):
+                continue
+            y = getattr(b, name)
+            if isinstance(x, np.ndarray):
+                if x.shape != y.shape:
+                    out.append(f"{owner}{name}: shape {x.shape} != {y.shape}")
+                elif np.issubdtype(x.dtype, np.floating):
+                    if not np.allclose(x, y, rtol=tol, atol=tol):
+                        out.append(f"{owner}{name}: {np.abs(x - y).max():.3g}")
+                elif not np.array_equal(x, y):
+                    out.append(f"{owner}{name}")
+            elif isinstance(x, int | float) and not math.isclose(x, y, rel_tol=tol, abs_tol=tol):
+                out.append(f"{owner}{name}: {x} != {y}")
+    return out
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_the_model_is_the_generated_one(name):
+    """Bodies, joints, actuators, geoms, masses, friction, contact parameters, options:
+    every array of the compiled model is the very one of the MJCF text the model was
+    generated as (so every run repeats step for step)."""
+    old = mujoco.MjModel.from_xml_path(str(GENERATED / f"{name}.xml"))
+    new = M.build_scene(_scene(name))
+    assert (new.nbody, new.njnt, new.ngeom, new.nu, new.nq) == (
+        old.nbody, old.njnt, old.ngeom, old.nu, old.nq)
+    assert _differences(old, new, 0.0) == []
+
+
+def test_the_mjcf_text_compiles_to_the_same_model():
+    """``mjcf`` is MuJoCo's text of the spec (angles in rad to six digits, so within
+    1e-5); the empty work cell is the shipped file itself."""
+    tray = _scene("tray")
+    text = mujoco.MjModel.from_xml_string(M.mjcf(tray))
+    assert _differences(M.build_scene(tray), text, 1e-5) == []
+    assert ET.fromstring(M.mjcf(tray)).find("worldbody/body[@name='V']") is not None
+    assert _differences(mujoco.MjModel.from_xml_path(str(M.WORKCELL_XML)), M.build_scene(),
+                        0.0) == []
+
+
+def test_options_the_caller_passes():
+    m = M.build_scene(_scene("ab"), timestep=0.002, sleep=False)
+    assert m.opt.timestep == 0.002
+    assert not m.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
+    assert M.build_scene().opt.timestep == M.TIMESTEP == 0.001
+
+
+def test_the_files_values_are_the_manuals_and_the_workcells():
+    """The arm's dimensions (the manual's link lengths, this hand's TCP and finger tips),
+    the gripper's opening, the home pose, the table and the interim camera are written in
+    the files; they agree with somabot.robot.kinematics and somabot.workcell."""
+    m = mujoco.MjModel.from_xml_path(str(M.ROBOT_XML))
+    assert m.body("upper_arm").pos * 1000 == pytest.approx((K.A1, 0, K.D1))
+    assert m.body("forearm").pos * 1000 == pytest.approx((K.A2, 0, 0))
+    assert m.body("wrist").pos * 1000 == pytest.approx((K.A3, 0, 0))
+    assert m.site("tcp").pos * 1000 == pytest.approx((K.TCP, 0, 0))
+    assert m.site("fingertips").pos * 1000 == pytest.approx((K.D5, 0, 0))
+    for j in M.FINGER_JOINTS:
+        assert tuple(m.joint(j).range * 2000) == pytest.approx((0, K.GRIPPER_MAX))
+    assert tuple(m.actuator("gripper").ctrlrange * 1000) == pytest.approx((0, K.GRIPPER_MAX))
+    key = m.key("home")
+    home = np.radians(workcell.HOME)
+    assert np.allclose(key.qpos[:5], home, atol=1e-5) and np.allclose(key.ctrl[:5], home,
+                                                                      atol=1e-5)
+    assert key.qpos[5:] * 2000 == pytest.approx((K.GRIPPER_MAX,) * 2)
+    assert key.ctrl[5] * 1000 == pytest.approx(K.GRIPPER_MAX)
+    cell = mujoco.MjModel.from_xml_path(str(M.WORKCELL_XML))
+    table = cell.geom("table")
+    lo, hi = (table.pos - table.size) * 1000, (table.pos + table.size) * 1000
+    assert (lo[0], hi[0]) == pytest.approx(workcell.TABLE_X_MM)
+    assert (lo[1], hi[1]) == pytest.approx(workcell.TABLE_Y_MM)
+    assert hi[2] == pytest.approx(workcell.TABLE_TOP)
+    assert cell.camera("interim").pos[0] * 1000 == pytest.approx(workcell.INTERIM_X + 120)
+
+
+# -- no MuJoCo warnings (as mujoco_menagerie's tests check) --------------------------------
+
+def _warnings(d: mujoco.MjData) -> dict[str, int]:
+    return {mujoco.mjtWarning(i).name: w.number for i, w in enumerate(d.warning) if w.number}
+
+
+def _step_home_then_stretch(m: mujoco.MjModel, steps: int = 500) -> mujoco.MjData:
+    """From the home keyframe: hold it for half the steps, then command the arm to its
+    zero configuration (stretched out along +X, above everything) and the gripper shut."""
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+    mujoco.mj_step(m, d, steps // 2)
+    d.ctrl[:] = 0.0
+    mujoco.mj_step(m, d, steps - steps // 2)
+    return d
+
+
+@pytest.mark.parametrize("name", SCENES)
+@pytest.mark.parametrize("sleep", [True, False])
+def test_no_mujoco_warning_in_a_scene(name, sleep):
+    m = M.build_scene(_scene(name), sleep=sleep)
+    d = _step_home_then_stretch(m)
+    assert _warnings(d) == {}
+    assert np.all(np.isfinite(d.qpos)) and d.time == pytest.approx(0.5)
+
+
+def test_no_mujoco_warning_in_the_arm_alone():
+    """The robot file loads and steps by itself (without the table, in the air)."""
+    m = mujoco.MjModel.from_xml_path(str(M.ROBOT_XML))
+    assert m.nbody == 8 and m.nu == 6 and m.ngeom == 19
+    assert _warnings(_step_home_then_stretch(m)) == {}
+
+
+def test_the_warning_check_sees_a_warning():
+    """A model the arm's keyframe does not fit (a NaN control) does warn: the check above
+    is not blind."""
+    m = M.build_scene()
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+    d.ctrl[0] = np.nan
+    mujoco.mj_step(m, d, 5)
+    assert "mjWARN_BADCTRL" in _warnings(d)
