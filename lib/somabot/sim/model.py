@@ -65,7 +65,8 @@ SLEEP = bool(_CELL.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP)
 def _six(*values: float) -> list[float]:
     """Numbers to six significant digits (1 um in a metre), as the MJCF text that was
     this model carried them: a scene compiles to the very model of that text, and its
-    runs repeat step for step (a pose off by 0.4 um moves a piece 1 um in 342 s)."""
+    runs repeat step for step. (Unrounded, the tray's poses move by up to 0.4 um, and
+    the cube's assembly, 468 s simulated, ends with pieces up to 8 um elsewhere.)"""
     return [float(f"{v:.6g}") for v in values]
 
 
