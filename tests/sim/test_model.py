@@ -272,9 +272,10 @@ def test_no_mujoco_warning_in_the_arm_alone():
     assert _warnings(_step_home_then_stretch(m)) == {}
 
 
-def test_the_warning_check_sees_a_warning():
-    """A model the arm's keyframe does not fit (a NaN control) does warn: the check above
-    is not blind."""
+def test_the_warning_check_sees_a_warning(tmp_path, monkeypatch):
+    """A NaN control does warn: the check above is not blind. (MuJoCo also logs the
+    warning to MUJOCO_LOG.TXT in the working directory.)"""
+    monkeypatch.chdir(tmp_path)
     m = M.build_scene()
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
