@@ -199,6 +199,42 @@ def plot_order_graph(graph: nx.DiGraph, order: AssemblyOrder | None = None,
 GRASP_CELL_IN = 0.45
 
 
+def _draw_runs(ax, scan: GraspScan) -> None:
+    """The candidate runs outlined dashed, the chosen one bold red with arrows for the
+    fingers."""
+    for k, c in enumerate(scan.candidates):
+        xs = [s[0] for s in c.cells]
+        ys = [s[1] for s in c.cells]
+        chosen = k == scan.chosen
+        ax.add_patch(Rectangle((min(xs) - 0.42, min(ys) - 0.42), max(xs) - min(xs) + 0.84,
+                               max(ys) - min(ys) + 0.84, fill=False,
+                               edgecolor="#c0392b" if chosen else "#2c3e50",
+                               lw=3 if chosen else 1, ls="-" if chosen else "--"))
+        if chosen:
+            # The fingers come from the free squares beside the run: short arrows in
+            # the gap between those squares' 0 and the run's edge, over no digit.
+            dx, dy = (1, 0) if c.axis == "x" else (0, 1)
+            (ax_, ay), (bx, by) = c.cells[0], c.cells[-1]
+            for (fx, fy), (tx, ty) in (
+                    ((ax_ - 0.78 * dx, ay - 0.78 * dy), (ax_ - 0.46 * dx, ay - 0.46 * dy)),
+                    ((bx + 0.78 * dx, by + 0.78 * dy), (bx + 0.46 * dx, by + 0.46 * dy))):
+                ax.add_patch(FancyArrowPatch((fx, fy), (tx, ty), arrowstyle="-|>",
+                                             mutation_scale=12, color="#c0392b", lw=1.8,
+                                             shrinkA=0, shrinkB=0))
+
+
+def _grasp_key(fig: Figure) -> None:
+    """The key of a label matrix, below it: what each label and outline means."""
+    handles = [Patch(facecolor=LABEL_COLOURS[v], edgecolor="#999999", label=text)
+               for v, text in ((1, "1 this part's top layer"),
+                               (2, "2 placed parts, as high or higher"),
+                               (0, "0 empty, next to them"))]
+    handles += [Line2D([], [], color="#2c3e50", lw=1, ls="--", label="a run the gripper fits"),
+                Line2D([], [], color="#c0392b", lw=3, label="chosen run; arrows: fingers")]
+    fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0), fontsize=10,
+               frameon=False, ncol=1, handlelength=1.6, borderaxespad=0.1, labelspacing=0.25)
+
+
 def plot_grasp_scan(scan: GraspScan) -> Figure:
     """The label matrix (1 = the part's top layer, 2 = placed parts at or above it,
     0 = empty squares bordering them), candidate runs outlined dashed, the chosen run
@@ -223,25 +259,7 @@ def plot_grasp_scan(scan: GraspScan) -> Figure:
                                    edgecolor="#999999" if v != BLANK else "#eeeeee", lw=0.8))
             if v != BLANK:
                 ax.text(x, y, str(v), ha="center", va="center", fontsize=11)
-    for k, c in enumerate(scan.candidates):
-        xs = [s[0] for s in c.cells]
-        ys = [s[1] for s in c.cells]
-        chosen = k == scan.chosen
-        ax.add_patch(Rectangle((min(xs) - 0.42, min(ys) - 0.42), max(xs) - min(xs) + 0.84,
-                               max(ys) - min(ys) + 0.84, fill=False,
-                               edgecolor="#c0392b" if chosen else "#2c3e50",
-                               lw=3 if chosen else 1, ls="-" if chosen else "--"))
-        if chosen:
-            # The fingers come from the free squares beside the run: short arrows in
-            # the gap between those squares' 0 and the run's edge, over no digit.
-            dx, dy = (1, 0) if c.axis == "x" else (0, 1)
-            (ax_, ay), (bx, by) = c.cells[0], c.cells[-1]
-            for (fx, fy), (tx, ty) in (
-                    ((ax_ - 0.78 * dx, ay - 0.78 * dy), (ax_ - 0.46 * dx, ay - 0.46 * dy)),
-                    ((bx + 0.78 * dx, by + 0.78 * dy), (bx + 0.46 * dx, by + 0.46 * dy))):
-                ax.add_patch(FancyArrowPatch((fx, fy), (tx, ty), arrowstyle="-|>",
-                                             mutation_scale=12, color="#c0392b", lw=1.8,
-                                             shrinkA=0, shrinkB=0))
+    _draw_runs(ax, scan)
     ax.set_xlim(x0 - 0.5, x0 + nx_ - 0.5)
     ax.set_ylim(y0 + ny - 0.5, y0 - 0.5)  # y downwards, as in the files
     ax.set_xticks(range(x0, x0 + nx_))
@@ -251,12 +269,5 @@ def plot_grasp_scan(scan: GraspScan) -> Figure:
               if scan.graspable else "no grasp: the part cannot be placed")
     fig.suptitle(f"part {scan.part}, top layer z = {scan.layer}\n{status}", fontsize=10,
                  y=1 - 0.05 / height, va="top")
-    handles = [Patch(facecolor=LABEL_COLOURS[v], edgecolor="#999999", label=text)
-               for v, text in ((1, "1 this part's top layer"),
-                               (2, "2 placed parts, as high or higher"),
-                               (0, "0 empty, next to them"))]
-    handles += [Line2D([], [], color="#2c3e50", lw=1, ls="--", label="a run the gripper fits"),
-                Line2D([], [], color="#c0392b", lw=3, label="chosen run; arrows: fingers")]
-    fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0), fontsize=10,
-               frameon=False, ncol=1, handlelength=1.6, borderaxespad=0.1, labelspacing=0.25)
+    _grasp_key(fig)
     return fig

@@ -117,10 +117,11 @@ def _assembled(run: AssemblyRun) -> str:
     site = workspace.assembly_origin(cells)
     centre = [site[i] + (max(c[i] for c in cells) / 2) * workspace.UNIT for i in range(3)]
     try:
-        # 45 deg down: at MuJoCo's default 30 the top of the picture looked past the
-        # table's edge into the black beyond it.
-        image = still(run.result, lookat_mm=centre, distance_mm=230.0, elevation=-45.0,
-                      width=640, height=480)
+        # Looking in from the table's outer edge, toward the robot's base: seen from the
+        # base's side (MuJoCo's default azimuth) the top right of the picture looked past
+        # the table's edge into the black beyond it.
+        image = still(run.result, lookat_mm=centre, distance_mm=230.0, azimuth=300.0,
+                      elevation=-40.0, width=640, height=480)
     except SimulationError:  # no offscreen OpenGL here: the report goes without it
         return "<p>(No close view: offscreen rendering is not available.)</p>"
     buf = io.BytesIO()

@@ -190,9 +190,12 @@ def frame_camera(vis, target=(0.25, 0.0, 0.15), offset=(0.45, -0.5, 0.3)) -> Non
 
 def work_frame(result, marks: dict | None = None) -> tuple[tuple, tuple]:
     """``(target, offset)`` (world m) of a camera that frames the work: every place the
-    run's parts were during the run, and the marked places, seen from the front left and
-    above, as close as shows them all (orbiting and zooming then turn about the work,
-    not the robot's base)."""
+    run's parts were during the run, and the marked places, as close as shows them all
+    (orbiting and zooming then turn about the work, not the robot's base). It looks from
+    above and from beyond the work, :data:`VIEW_TURN_DEG` off the line from the robot's
+    base through the work's centre toward where the parts end: the places around the
+    base (the tray on one side, the assembly site on the other) stand beside it, and
+    what the run built in front of it."""
     log = result.log
     rows = [log.bodies.index(p) for p in result.initial if p in log.bodies]
     points = [log.positions[:, b] / 1000 for b in rows]
@@ -203,9 +206,21 @@ def work_frame(result, marks: dict | None = None) -> tuple[tuple, tuple]:
     lo, hi = cloud.min(axis=0), cloud.max(axis=0)
     centre = (lo + hi) / 2
     size = max(float(np.linalg.norm(hi - lo)), 0.15)  # a part that stays: its surroundings
-    direction = np.array([0.55, -0.65, 0.52])
+    azimuth = np.arctan2(centre[1], centre[0]) if np.linalg.norm(centre[:2]) > 0.05 else 0.0
+    # Turned toward the side where the parts end, so that what the run built is nearer
+    # the camera than the base (to the right, as before, when they end on the line).
+    ends = np.mean([log.positions[-1, b, :2] for b in rows], axis=0) / 1000 if rows else centre
+    side = np.cos(azimuth) * ends[1] - np.sin(azimuth) * ends[0]
+    azimuth += np.radians(VIEW_TURN_DEG) * (1 if side > 0.05 else -1)
+    direction = np.array([np.cos(azimuth), np.sin(azimuth), VIEW_RISE])
     offset = direction / np.linalg.norm(direction) * (0.9 * size + 0.08)
     return tuple(float(v) for v in centre), tuple(float(v) for v in offset)
+
+
+#: The replay camera's angle off the line from the base through the work's centre
+#: (deg), and its rise over the table (height per horizontal metre: 31 deg down).
+VIEW_TURN_DEG = 30.0
+VIEW_RISE = 0.61
 
 
 def mark_places(vis, marks: dict) -> None:

@@ -7,10 +7,14 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle, Wedge
 
-from somabot.assembly.pieces import PIECE_LETTERS, PIECES
+from somabot import workcell
+from somabot.assembly.pieces import PIECE_COLOURS, PIECE_LETTERS, PIECES
 from somabot.pipeline import workspace
-from somabot.pipeline.execute import COLOURS, pedestal_fixture
 from somabot.pipeline.reorient import posed
+from somabot.sim.scene import pedestal
+
+# The palette and the pedestal come from their plain-data modules, not from
+# pipeline.execute (which runs the simulation): a top view loads no MuJoCo.
 
 
 def plot_workspace(figure_cells=None, tray_poses=None) -> Figure:
@@ -36,11 +40,11 @@ def plot_workspace(figure_cells=None, tray_poses=None) -> Figure:
         top = max(c[2] for c in cells)
         for c in sorted(cells, key=lambda c: c[2]):  # seen from above: upper cubes last
             x, y, _ = workspace.cell_position(origin, c)
-            ax.add_patch(Rectangle((x - u / 2, y - u / 2), u, u, facecolor=COLOURS[p],
+            ax.add_patch(Rectangle((x - u / 2, y - u / 2), u, u, facecolor=PIECE_COLOURS[p],
                                    edgecolor="black", linewidth=0.5 + c[2], zorder=3 + c[2]))
         name = p if pose == workspace.TRAY_ORIENTATION else f"{p} (pose {pose})"
         ax.text(origin[0], origin[1] - 28, name, ha="center", fontsize=10, zorder=4 + top)
-    ped = pedestal_fixture()
+    ped = pedestal(workcell.PART_PEDESTAL)  # as execute.pedestal_fixture() places it
     ax.add_patch(Rectangle((ped.center[0] - ped.size[0] / 2, ped.center[1] - ped.size[1] / 2),
                            ped.size[0], ped.size[1], facecolor="#c9b18f", edgecolor="black",
                            zorder=3, label="interim place (pedestal)"))
