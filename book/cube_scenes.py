@@ -80,6 +80,24 @@ def _smooth(u: float) -> float:
     return u * u * (3 - 2 * u)
 
 
+def _code_motion(number: int, code: str):
+    """What one code does to the cube in orientation ``number`` (column-vector
+    matrices): the cube's start, the pitch's and the roll's axis and angle, the grasp
+    axis and the gripper's frame at the grasp (relative to the cube's centre)."""
+    code = parse_code(code)
+    m = code_manipulation(code)
+    r0 = orientation(number).matrix.T
+    pitch, roll = axis_angle(m.pitch.T), axis_angle(m.roll.T)
+    final = _turn(*roll) @ _turn(*pitch)
+    if not np.allclose(final @ r0, orientation(table1.apply(number, code)).matrix.T):
+        raise AssertionError(f"{code} from {number} does not end where Table 1 says")
+    approach = np.array(m.grasp_axis, float)
+    closing = np.array(m.grasp_closing, float)
+    z = -approach
+    grasp_frame = np.column_stack([np.cross(closing, z), closing, z])
+    return r0, pitch, roll, approach, grasp_frame
+
+
 def _arrow_prism() -> g.TriangularMeshGeometry:
     """Fig. 2's arrow as a thin red prism on the +X face, pointing down (-Z)."""
     outline = [  # (y, z) on the face, counter-clockwise seen from +X
@@ -180,53 +198,33 @@ class CubeScene:
 
     # --- motion --------------------------------------------------------------------
 
+    def _fingers(self, fv, name: str, opening: float) -> None:
+        """Both fingers of scene ``name``'s gripper at ``opening`` from its axis."""
+        for sign, finger in zip((1, -1), ("finger_a", "finger_b")):
+            fv[name]["gripper"][finger].set_transform(
+                tf.translation_matrix((0, sign * opening, 0.25)))
+
+    def _grip(self, name: str, start: int, frames: int, opening: float, to: float) -> int:
+        """Keyframes of the fingers moving from ``opening`` to ``to``, from frame
+        ``start``; returns the frame after."""
+        for k in range(1, frames + 1):
+            with self.anim.at_frame(self.vis, start + k) as fv:
+                self._fingers(fv, name, opening + (to - opening) * k / frames)
+        return start + frames
+
     def animate_code(self, name: str, centre: Sequence[float], number: int, code: str,
                      start: int) -> int:
         """Keyframes of one code applied to the cube in orientation ``number``, from
         frame ``start``; returns the frame after the step."""
-        code = parse_code(code)
-        m = code_manipulation(code)
-        r0 = orientation(number).matrix.T
-        pitch_axis, pitch_angle = axis_angle(m.pitch.T)
-        roll_axis, roll_angle = axis_angle(m.roll.T)
+        r0, (pitch_axis, pitch_angle), (roll_axis, roll_angle), approach, grasp_frame = \
+            _code_motion(number, code)
         pitch_end = _turn(pitch_axis, pitch_angle)
         final = _turn(roll_axis, roll_angle) @ pitch_end
-        if not np.allclose(final @ r0, orientation(table1.apply(number, code)).matrix.T):
-            raise AssertionError(f"{code} from {number} does not end where Table 1 says")
-
-        # Gripper frame at the grasp (relative to the cube centre).
-        approach = np.array(m.grasp_axis, float)
-        closing = np.array(m.grasp_closing, float)
-        z = -approach
-        x = np.cross(closing, z)
-        grasp_frame = np.column_stack([x, closing, z])
         centre = np.asarray(centre, float)
 
         def pose(turn: np.ndarray, lift: float) -> tuple[np.ndarray, np.ndarray]:
             at = centre + (0, 0, lift)
             return (_homogeneous(turn @ r0, at), _homogeneous(turn @ grasp_frame, at))
-
-        def finger_at(frame_vis, opening: float) -> None:
-            for sign, finger in zip((1, -1), ("finger_a", "finger_b")):
-                frame_vis[name]["gripper"][finger].set_transform(
-                    tf.translation_matrix((0, sign * opening, 0.25)))
-
-        f = start
-        # Approach along the grasp axis, fingers open.
-        for k in range(APPROACH + 1):
-            with self.anim.at_frame(self.vis, f + k) as fv:
-                back = 3.5 * (1 - _smooth(k / APPROACH))
-                _, gp = pose(np.eye(3), 0.0)
-                gp[:3, 3] -= approach * back
-                fv[name]["gripper"].set_transform(gp)
-                finger_at(fv, FINGER_OPEN)
-                cp, _ = pose(np.eye(3), 0.0)
-                fv[name]["cube"].set_transform(cp)
-        f += APPROACH
-        for k in range(1, CLOSE + 1):
-            with self.anim.at_frame(self.vis, f + k) as fv:
-                finger_at(fv, FINGER_OPEN + (FINGER_CLOSED - FINGER_OPEN) * k / CLOSE)
-        f += CLOSE
 
         def held(frame: int, turn: np.ndarray, lift: float) -> None:
             with self.anim.at_frame(self.vis, frame) as fv:
@@ -234,6 +232,17 @@ class CubeScene:
                 fv[name]["cube"].set_transform(cp)
                 fv[name]["gripper"].set_transform(gp)
 
+        f = start
+        # Approach along the grasp axis, fingers open.
+        for k in range(APPROACH + 1):
+            with self.anim.at_frame(self.vis, f + k) as fv:
+                back = 3.5 * (1 - _smooth(k / APPROACH))
+                cp, gp = pose(np.eye(3), 0.0)
+                gp[:3, 3] -= approach * back
+                fv[name]["gripper"].set_transform(gp)
+                self._fingers(fv, name, FINGER_OPEN)
+                fv[name]["cube"].set_transform(cp)
+        f = self._grip(name, f + APPROACH, CLOSE, FINGER_OPEN, FINGER_CLOSED)
         for k in range(1, LIFT + 1):
             held(f + k, np.eye(3), LIFT_HEIGHT * _smooth(k / LIFT))
         f += LIFT
@@ -246,11 +255,7 @@ class CubeScene:
         f += ROLL
         for k in range(1, LOWER + 1):
             held(f + k, final, LIFT_HEIGHT * (1 - _smooth(k / LOWER)))
-        f += LOWER
-        for k in range(1, OPEN + 1):
-            with self.anim.at_frame(self.vis, f + k) as fv:
-                finger_at(fv, FINGER_CLOSED + (FINGER_OPEN - FINGER_CLOSED) * k / OPEN)
-        f += OPEN
+        f = self._grip(name, f + LOWER, OPEN, FINGER_CLOSED, FINGER_OPEN)
         place_approach = final @ approach
         for k in range(1, RETREAT + 1):
             with self.anim.at_frame(self.vis, f + k) as fv:

@@ -3,7 +3,8 @@
 are laid out for the window's width (nothing wider than the screen but inside a box of
 its own that scrolls), and every matplotlib figure shows its text at 10 px or more on
 the screen, with no label over another label, a curve, an arrow, or a legend over
-the data, and every label of a 3D scene inside its canvas.
+the data, every label of a 3D scene inside its canvas, and no text output cut at its
+box's edge (outputs wrap; the few whose columns must stay aligned scroll on a phone).
 
 A figure's text size on screen is its smallest font size measured on the drawn figure
 (:mod:`somabot.viz.legibility` writes it, in px at the saved dpi, into the PNG) times
@@ -61,6 +62,20 @@ _OVERFLOW_JS = """(() => {
     }
     return {layout: W, innerWidth: window.innerWidth, scroll: doc.scrollWidth,
             wide: wide.slice(0, 8)}; })()"""
+
+
+#: The text outputs (``<pre>`` of a cell's output, or of the report) that do not wrap:
+#: their text runs past the box's right edge and is cut there until the reader scrolls.
+#: Code cells and prose code blocks may scroll; so may outputs tagged ``scroll-output``
+#: (columns that must stay aligned), which at a desktop's width must still fit.
+_CUT_TEXT_JS = """((desktop) => Array.from(document.querySelectorAll('pre')).filter(e => {
+    if (e.closest('.cell_input') || (e.closest('div.highlight') && !e.closest('.cell_output')))
+        return false;
+    if (e.closest('.tag_scroll-output') && !desktop) return false;
+    return e.scrollWidth > e.clientWidth + 1;
+}).map(e => Math.round(e.scrollWidth) + ' px of text in a ' + Math.round(e.clientWidth) +
+    ' px box: ' + JSON.stringify(e.textContent.split('\\n').reduce(
+        (a, b) => b.length > a.length ? b : a, '').slice(0, 80))))"""
 
 
 #: For each 3D scene (a meshcat page in an iframe): its canvas, and how far out the
@@ -146,6 +161,8 @@ def look(browser, url: str, window: str, shots: Path, server=None, html_dir=None
     if lay["scroll"] > lay["layout"] + 1:
         problems.append(f"the page is {lay['scroll']} px wide in a {lay['layout']} px "
                         f"window: {lay['wide']}")
+    for cut in browser.evaluate(f"{_CUT_TEXT_JS}({'false' if mobile else 'true'})"):
+        problems.append(f"a text output does not wrap, its end cut off: {cut}")
     problems += labels_outside(browser)
     name = re.sub(r"[^\w.-]+", "_", urlsplit(url).path.strip("/")) or "index"
     # The 3D scenes stop being painted (their place on the page stays): a screenshot
@@ -220,6 +237,22 @@ def test_demo_report_reads_on_screen(browser, demo_report, shots, window):
     assert not problems, "\n".join(problems)
 
 
+@pytest.mark.slow
+def test_the_close_view_of_what_was_built_shows_only_the_table(demo_report):
+    """The report's close view from MuJoCo's renderer looks down on the table, not past
+    its edge into the void beyond it, which MuJoCo paints pure black (1.6 % of the
+    picture looking from the base's side; the pieces' darkest shading is not black)."""
+    import numpy as np
+
+    text = demo_report.read_text(encoding="utf-8")
+    after = text[text.index("<h2>What the robot built</h2>"):]
+    found = re.search(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"', after)
+    assert found and after.index(found.group(0)) < after.index("<h2>", 5), "no close view"
+    image = np.asarray(Image.open(io.BytesIO(base64.b64decode(found.group(1)))).convert("RGB"))
+    void = float((image.max(axis=2) < 5).mean())
+    assert void < 0.002, f"{void:.1%} of the close view is the black beyond the table"
+
+
 def test_a_figure_with_small_text_or_overlaps_fails(browser, tmp_path, shots):
     """The check can fail: a page showing a figure with 7 pt text and a legend over its
     curve, and a figure shrunk to half its size, each is reported."""
@@ -239,13 +272,16 @@ def test_a_figure_with_small_text_or_overlaps_fails(browser, tmp_path, shots):
                     f'content="width=device-width"></head><body>'
                     f'<img src="data:image/png;base64,{bad}" alt="bad">'
                     f'<img src="data:image/png;base64,{good}" alt="shrunk" width="150">'
-                    f'<pre style="white-space: pre">{"x" * 300}</pre></body></html>')
+                    f'<pre style="white-space: pre">{"x" * 300}</pre>'
+                    f'<div style="width: 300px; overflow-x: auto"><pre>{"y " * 300}</pre>'
+                    '</div></body></html>')
     problems = look(browser, page.as_uri(), "desktop", shots)
     browser.set_viewport(1280, 900)
     text = "\n".join(problems)
     assert "'bad'" in text and "under 10 px" in text and "legend" in text, text
     assert "'shrunk'" in text, text
     assert "the page is" in text, text
+    assert "does not wrap" in text and "y y y" in text, text
 
 
 def test_a_3d_label_outside_its_canvas_fails(browser, tmp_path, shots):

@@ -179,6 +179,28 @@ def test_no_edge_of_the_order_graph_passes_through_a_vertex(plan):
         assert clearance > assembly_plots.NODE_RADIUS, (edge, clearance)
 
 
+@pytest.mark.parametrize("plan", ["cube", "fig6a_acyclic", "fig6b_interlocked", "chair"])
+def test_no_two_edges_of_the_order_graph_run_together_out_of_a_vertex(plan):
+    """Edges sharing a vertex leave (or reach) it in directions 15 deg apart or more,
+    when bends exist that keep them so and clear of every vertex (the cube's L -> Z
+    and L -> T had left L as one line)."""
+    p = _cube_plan() if plan == "cube" else load_plan(PLANS / f"{plan}.txt")
+    graph = on_top_of_graph(p)
+    pos, rad = assembly_plots.order_graph_layout(graph)
+    for edge in graph.edges:
+        others = {e: r for e, r in rad.items() if e != edge}
+        angle = assembly_plots.edge_separation(pos, others, edge, rad[edge])
+        assert angle >= assembly_plots.MIN_EDGE_ANGLE_DEG, (edge, angle)
+
+
+def test_edge_separation_sees_two_edges_leaving_as_one():
+    pos = {"L": (0.0, 2.0), "Z": (0.0, 0.0), "T": (0.1, 0.0)}
+    together = assembly_plots.edge_separation(pos, {("L", "Z"): 0.0}, ("L", "T"), 0.0)
+    assert together < 5
+    apart = assembly_plots.edge_separation(pos, {("L", "Z"): 0.0}, ("L", "T"), 0.32)
+    assert apart > assembly_plots.MIN_EDGE_ANGLE_DEG
+
+
 def test_edge_clearance_sees_a_vertex_on_the_way():
     pos = {"L": (0.0, 2.0), "B": (0.0, 1.0), "T": (0.0, 0.0)}
     assert assembly_plots.edge_clearance(pos, ("L", "T"), 0.0) < 0.05  # straight through B

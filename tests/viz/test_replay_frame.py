@@ -19,6 +19,7 @@ from somabot.sim.run import PoseLog
 from somabot.viz import scene3d
 
 VIZ = Path(scene3d.__file__).parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _record(paths: dict[str, list[tuple[float, float]]]) -> SimpleNamespace:
@@ -80,9 +81,12 @@ def test_a_top_view_of_the_workspace_loads_no_simulator():
 
 
 def test_every_viz_function_fits_a_screen():
-    """No function of the pictures' modules is longer than 60 lines."""
+    """No function of the pictures' modules (the library's, the book's scenes, the
+    docs' figure scripts) is longer than 60 lines."""
     long = []
-    for path in sorted(VIZ.glob("*.py")):
+    paths = [*VIZ.glob("*.py"), *(REPO / "book").glob("*.py"), *(REPO / "docs").glob("*.py")]
+    assert len(paths) > 10
+    for path in sorted(paths):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 lines = node.end_lineno - node.lineno + 1

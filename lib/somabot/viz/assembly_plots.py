@@ -115,7 +115,9 @@ def order_graph_layout(graph: nx.DiGraph) -> tuple[dict, dict]:
     Vertices stand in rows by height (terminal vertices at the bottom), ordered in
     each row by the mean place of their neighbours (fewer crossings), a cyclic graph
     on a circle; an edge that would pass through a vertex is bent (the least bend that
-    clears every vertex by half a radius). Returns ``(pos, rad)``."""
+    clears every vertex by half a radius), and so is one that would leave or reach a
+    vertex along another edge there (:data:`MIN_EDGE_ANGLE_DEG`). Returns
+    ``(pos, rad)``."""
     if nx.is_directed_acyclic_graph(graph):
         level = _levels(graph)
         rows: dict[int, list] = {}
@@ -135,11 +137,51 @@ def order_graph_layout(graph: nx.DiGraph) -> tuple[dict, dict]:
     else:
         ring = nx.circular_layout(sorted(graph, key=str))
         pos = {v: tuple(float(c) * 1.3 for c in p) for v, p in ring.items()}
-    rad = {}
-    for e in graph.edges:
-        clear = [r for r in _BENDS if edge_clearance(pos, e, r) > 1.5 * NODE_RADIUS]
-        rad[e] = clear[0] if clear else max(_BENDS, key=lambda r: edge_clearance(pos, e, r))
+    rad: dict = {}
+    for _ in range(2):  # a second pass sees every other edge's bend, not just earlier ones
+        for e in sorted(graph.edges, key=str):
+            rad[e] = _bend(pos, {k: r for k, r in rad.items() if k != e}, e)
     return pos, rad
+
+
+#: Two edges at one vertex leave (or reach) it at least this far apart (deg), or they
+#: run together out of it and read as one.
+MIN_EDGE_ANGLE_DEG = 15.0
+
+
+def _bend(pos: Mapping, rad: Mapping, e) -> float:
+    """The least bend of edge ``e`` that clears every vertex by half a radius and
+    leaves and reaches its ends apart from the edges of ``rad``; failing that, the
+    clear bend farthest from them; failing that, the clearest."""
+    clear = [r for r in _BENDS if edge_clearance(pos, e, r) > 1.5 * NODE_RADIUS]
+    apart = [r for r in clear if edge_separation(pos, rad, e, r) >= MIN_EDGE_ANGLE_DEG]
+    if apart:
+        return apart[0]
+    if clear:
+        return max(clear, key=lambda r: edge_separation(pos, rad, e, r))
+    return max(_BENDS, key=lambda r: edge_clearance(pos, e, r))
+
+
+def _end_directions(pos: Mapping, edge, rad: float) -> dict:
+    """The direction (deg) in which the drawn edge leaves each of its two ends."""
+    a, b = (np.asarray(pos[v], float) for v in edge)
+    d = b - a
+    control = (a + b) / 2 + rad * np.array([d[1], -d[0]])
+    return {v: float(np.degrees(np.arctan2(*(control - p)[::-1])))
+            for v, p in zip(edge, (a, b))}
+
+
+def edge_separation(pos: Mapping, rad: Mapping, edge, bend: float) -> float:
+    """The smallest angle (deg) between ``edge`` drawn with ``bend`` and an edge of
+    ``rad`` (already drawn) at a vertex they share; 180 when they share none."""
+    mine = _end_directions(pos, edge, bend)
+    least = 180.0
+    for other, r in rad.items():
+        for v, theirs in _end_directions(pos, other, r).items():
+            if v in mine:
+                turn = abs(mine[v] - theirs) % 360
+                least = min(least, min(turn, 360 - turn))
+    return least
 
 
 def plot_order_graph(graph: nx.DiGraph, order: AssemblyOrder | None = None,
