@@ -150,7 +150,8 @@ def look(browser, url: str, window: str, shots: Path, server=None, html_dir=None
          timeout: float = 60) -> list[str]:
     """Every reading problem of the page at ``url`` in ``window``."""
     width, height, mobile = WINDOWS[window]
-    browser.navigate("about:blank", settle=0)  # stop the last page's 3D scenes first
+    # stop the last page's 3D scenes first (a whole replay takes a while to unload)
+    browser.navigate("about:blank", settle=0, timeout=timeout)
     browser.set_viewport(width, height, mobile=mobile)
     browser.navigate(url, timeout=timeout, settle=0.5)
     problems = []
@@ -232,7 +233,7 @@ def demo_report(tmp_path_factory) -> Path:
 def test_demo_report_reads_on_screen(browser, demo_report, shots, window):
     # The report embeds the whole replay (megabytes of scene): a longer load.
     problems = look(browser, demo_report.as_uri(), window, shots, timeout=240)
-    browser.navigate("about:blank", settle=0)
+    browser.navigate("about:blank", settle=0, timeout=240)
     browser.set_viewport(1280, 900)
     assert not problems, "\n".join(problems)
 

@@ -181,7 +181,7 @@ def test_no_edge_of_the_order_graph_passes_through_a_vertex(plan):
 
 @pytest.mark.parametrize("plan", ["cube", "fig6a_acyclic", "fig6b_interlocked", "chair"])
 def test_no_two_edges_of_the_order_graph_run_together_out_of_a_vertex(plan):
-    """Edges sharing a vertex leave (or reach) it in directions 15 deg apart or more,
+    """Edges sharing a vertex leave (or reach) it in directions 25 deg apart or more,
     when bends exist that keep them so and clear of every vertex (the cube's L -> Z
     and L -> T had left L as one line)."""
     p = _cube_plan() if plan == "cube" else load_plan(PLANS / f"{plan}.txt")

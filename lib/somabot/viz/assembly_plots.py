@@ -146,7 +146,7 @@ def order_graph_layout(graph: nx.DiGraph) -> tuple[dict, dict]:
 
 #: Two edges at one vertex leave (or reach) it at least this far apart (deg), or they
 #: run together out of it and read as one.
-MIN_EDGE_ANGLE_DEG = 15.0
+MIN_EDGE_ANGLE_DEG = 25.0
 
 
 def _bend(pos: Mapping, rad: Mapping, e) -> float:
