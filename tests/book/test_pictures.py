@@ -150,8 +150,10 @@ def look(browser, url: str, window: str, shots: Path, server=None, html_dir=None
          timeout: float = 60) -> list[str]:
     """Every reading problem of the page at ``url`` in ``window``."""
     width, height, mobile = WINDOWS[window]
-    # stop the last page's 3D scenes first (a whole replay takes a while to unload)
-    browser.navigate("about:blank", settle=0, timeout=timeout)
+    # Stop the last page's 3D scenes first (a whole replay takes a while to unload);
+    # a blank page already is left as it is (it may fire no second load event).
+    if browser.evaluate("location.href") != "about:blank":
+        browser.navigate("about:blank", settle=0, timeout=timeout)
     browser.set_viewport(width, height, mobile=mobile)
     browser.navigate(url, timeout=timeout, settle=0.5)
     problems = []
