@@ -115,7 +115,9 @@ def order_graph_layout(graph: nx.DiGraph) -> tuple[dict, dict]:
     Vertices stand in rows by height (terminal vertices at the bottom), ordered in
     each row by the mean place of their neighbours (fewer crossings), a cyclic graph
     on a circle; an edge that would pass through a vertex is bent (the least bend that
-    clears every vertex by half a radius). Returns ``(pos, rad)``."""
+    clears every vertex by half a radius), and so is one that would leave or reach a
+    vertex along another edge there (:data:`MIN_EDGE_ANGLE_DEG`). Returns
+    ``(pos, rad)``."""
     if nx.is_directed_acyclic_graph(graph):
         level = _levels(graph)
         rows: dict[int, list] = {}
@@ -135,11 +137,51 @@ def order_graph_layout(graph: nx.DiGraph) -> tuple[dict, dict]:
     else:
         ring = nx.circular_layout(sorted(graph, key=str))
         pos = {v: tuple(float(c) * 1.3 for c in p) for v, p in ring.items()}
-    rad = {}
-    for e in graph.edges:
-        clear = [r for r in _BENDS if edge_clearance(pos, e, r) > 1.5 * NODE_RADIUS]
-        rad[e] = clear[0] if clear else max(_BENDS, key=lambda r: edge_clearance(pos, e, r))
+    rad: dict = {}
+    for _ in range(2):  # a second pass sees every other edge's bend, not just earlier ones
+        for e in sorted(graph.edges, key=str):
+            rad[e] = _bend(pos, {k: r for k, r in rad.items() if k != e}, e)
     return pos, rad
+
+
+#: Two edges at one vertex leave (or reach) it at least this far apart (deg), or they
+#: run together out of it and read as one.
+MIN_EDGE_ANGLE_DEG = 25.0
+
+
+def _bend(pos: Mapping, rad: Mapping, e) -> float:
+    """The least bend of edge ``e`` that clears every vertex by half a radius and
+    leaves and reaches its ends apart from the edges of ``rad``; failing that, the
+    clear bend farthest from them; failing that, the clearest."""
+    clear = [r for r in _BENDS if edge_clearance(pos, e, r) > 1.5 * NODE_RADIUS]
+    apart = [r for r in clear if edge_separation(pos, rad, e, r) >= MIN_EDGE_ANGLE_DEG]
+    if apart:
+        return apart[0]
+    if clear:
+        return max(clear, key=lambda r: edge_separation(pos, rad, e, r))
+    return max(_BENDS, key=lambda r: edge_clearance(pos, e, r))
+
+
+def _end_directions(pos: Mapping, edge, rad: float) -> dict:
+    """The direction (deg) in which the drawn edge leaves each of its two ends."""
+    a, b = (np.asarray(pos[v], float) for v in edge)
+    d = b - a
+    control = (a + b) / 2 + rad * np.array([d[1], -d[0]])
+    return {v: float(np.degrees(np.arctan2(*(control - p)[::-1])))
+            for v, p in zip(edge, (a, b))}
+
+
+def edge_separation(pos: Mapping, rad: Mapping, edge, bend: float) -> float:
+    """The smallest angle (deg) between ``edge`` drawn with ``bend`` and an edge of
+    ``rad`` (already drawn) at a vertex they share; 180 when they share none."""
+    mine = _end_directions(pos, edge, bend)
+    least = 180.0
+    for other, r in rad.items():
+        for v, theirs in _end_directions(pos, other, r).items():
+            if v in mine:
+                turn = abs(mine[v] - theirs) % 360
+                least = min(least, min(turn, 360 - turn))
+    return least
 
 
 def plot_order_graph(graph: nx.DiGraph, order: AssemblyOrder | None = None,
@@ -199,6 +241,42 @@ def plot_order_graph(graph: nx.DiGraph, order: AssemblyOrder | None = None,
 GRASP_CELL_IN = 0.45
 
 
+def _draw_runs(ax, scan: GraspScan) -> None:
+    """The candidate runs outlined dashed, the chosen one bold red with arrows for the
+    fingers."""
+    for k, c in enumerate(scan.candidates):
+        xs = [s[0] for s in c.cells]
+        ys = [s[1] for s in c.cells]
+        chosen = k == scan.chosen
+        ax.add_patch(Rectangle((min(xs) - 0.42, min(ys) - 0.42), max(xs) - min(xs) + 0.84,
+                               max(ys) - min(ys) + 0.84, fill=False,
+                               edgecolor="#c0392b" if chosen else "#2c3e50",
+                               lw=3 if chosen else 1, ls="-" if chosen else "--"))
+        if chosen:
+            # The fingers come from the free squares beside the run: short arrows in
+            # the gap between those squares' 0 and the run's edge, over no digit.
+            dx, dy = (1, 0) if c.axis == "x" else (0, 1)
+            (ax_, ay), (bx, by) = c.cells[0], c.cells[-1]
+            for (fx, fy), (tx, ty) in (
+                    ((ax_ - 0.78 * dx, ay - 0.78 * dy), (ax_ - 0.46 * dx, ay - 0.46 * dy)),
+                    ((bx + 0.78 * dx, by + 0.78 * dy), (bx + 0.46 * dx, by + 0.46 * dy))):
+                ax.add_patch(FancyArrowPatch((fx, fy), (tx, ty), arrowstyle="-|>",
+                                             mutation_scale=12, color="#c0392b", lw=1.8,
+                                             shrinkA=0, shrinkB=0))
+
+
+def _grasp_key(fig: Figure) -> None:
+    """The key of a label matrix, below it: what each label and outline means."""
+    handles = [Patch(facecolor=LABEL_COLOURS[v], edgecolor="#999999", label=text)
+               for v, text in ((1, "1 this part's top layer"),
+                               (2, "2 placed parts, as high or higher"),
+                               (0, "0 empty, next to them"))]
+    handles += [Line2D([], [], color="#2c3e50", lw=1, ls="--", label="a run the gripper fits"),
+                Line2D([], [], color="#c0392b", lw=3, label="chosen run; arrows: fingers")]
+    fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0), fontsize=10,
+               frameon=False, ncol=1, handlelength=1.6, borderaxespad=0.1, labelspacing=0.25)
+
+
 def plot_grasp_scan(scan: GraspScan) -> Figure:
     """The label matrix (1 = the part's top layer, 2 = placed parts at or above it,
     0 = empty squares bordering them), candidate runs outlined dashed, the chosen run
@@ -223,25 +301,7 @@ def plot_grasp_scan(scan: GraspScan) -> Figure:
                                    edgecolor="#999999" if v != BLANK else "#eeeeee", lw=0.8))
             if v != BLANK:
                 ax.text(x, y, str(v), ha="center", va="center", fontsize=11)
-    for k, c in enumerate(scan.candidates):
-        xs = [s[0] for s in c.cells]
-        ys = [s[1] for s in c.cells]
-        chosen = k == scan.chosen
-        ax.add_patch(Rectangle((min(xs) - 0.42, min(ys) - 0.42), max(xs) - min(xs) + 0.84,
-                               max(ys) - min(ys) + 0.84, fill=False,
-                               edgecolor="#c0392b" if chosen else "#2c3e50",
-                               lw=3 if chosen else 1, ls="-" if chosen else "--"))
-        if chosen:
-            # The fingers come from the free squares beside the run: short arrows in
-            # the gap between those squares' 0 and the run's edge, over no digit.
-            dx, dy = (1, 0) if c.axis == "x" else (0, 1)
-            (ax_, ay), (bx, by) = c.cells[0], c.cells[-1]
-            for (fx, fy), (tx, ty) in (
-                    ((ax_ - 0.78 * dx, ay - 0.78 * dy), (ax_ - 0.46 * dx, ay - 0.46 * dy)),
-                    ((bx + 0.78 * dx, by + 0.78 * dy), (bx + 0.46 * dx, by + 0.46 * dy))):
-                ax.add_patch(FancyArrowPatch((fx, fy), (tx, ty), arrowstyle="-|>",
-                                             mutation_scale=12, color="#c0392b", lw=1.8,
-                                             shrinkA=0, shrinkB=0))
+    _draw_runs(ax, scan)
     ax.set_xlim(x0 - 0.5, x0 + nx_ - 0.5)
     ax.set_ylim(y0 + ny - 0.5, y0 - 0.5)  # y downwards, as in the files
     ax.set_xticks(range(x0, x0 + nx_))
@@ -251,12 +311,5 @@ def plot_grasp_scan(scan: GraspScan) -> Figure:
               if scan.graspable else "no grasp: the part cannot be placed")
     fig.suptitle(f"part {scan.part}, top layer z = {scan.layer}\n{status}", fontsize=10,
                  y=1 - 0.05 / height, va="top")
-    handles = [Patch(facecolor=LABEL_COLOURS[v], edgecolor="#999999", label=text)
-               for v, text in ((1, "1 this part's top layer"),
-                               (2, "2 placed parts, as high or higher"),
-                               (0, "0 empty, next to them"))]
-    handles += [Line2D([], [], color="#2c3e50", lw=1, ls="--", label="a run the gripper fits"),
-                Line2D([], [], color="#c0392b", lw=3, label="chosen run; arrows: fingers")]
-    fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0), fontsize=10,
-               frameon=False, ncol=1, handlelength=1.6, borderaxespad=0.1, labelspacing=0.25)
+    _grasp_key(fig)
     return fig
