@@ -36,7 +36,9 @@ this format (``Scene.to_dict`` with a ``comment``).
 ``cells`` defaults to a single cell ``[[0, 0, 0]]`` (a marked cube) and ``marked`` to the
 first cell; ``orientation`` defaults to 1; ``friction`` (sliding coefficient) to 1.0 and
 ``density`` (kg/m^3) to 1000. Comments are not JSON: the ``//`` above are for this
-description only. Errors name the file, the part and the problem.
+description only. Errors name the file, the part and the problem. The format's
+structure is also a JSON Schema, ``data/schemas/scene.schema.json``
+(:mod:`somabot.sim.scene_schema`), which every file read is checked against first.
 """
 
 from __future__ import annotations
@@ -52,6 +54,7 @@ from somabot import workcell
 from somabot.errors import InputError
 from somabot.files import is_stdin, read_user_text
 from somabot.rotation.orientations import orientation, parse_number, quaternion
+from somabot.sim.scene_schema import check_structure
 
 DATA = Path(__file__).resolve().parent.parent / "data" / "scenes"
 
@@ -340,10 +343,8 @@ def from_dict(d: dict, *, source: str = "scene") -> Scene:
     """A scene from its JSON object (see the module docstring)."""
     if not isinstance(d, dict):
         raise InputError(f"{source}: a scene is a JSON object with 'parts', got {type(d).__name__}")
-    unknown = set(d) - {"parts", "fixtures", "pedestal", "comment", "gap"}
-    if unknown:
-        raise InputError(f"{source}: unknown field(s) {sorted(unknown)}")
     try:
+        check_structure(d)  # the file format's JSON Schema: fields, types, ranges
         parts = tuple(part_from_dict(p, i) for i, p in enumerate(d.get("parts", [])))
         fixtures = []
         if d.get("pedestal", False):
