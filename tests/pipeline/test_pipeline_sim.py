@@ -12,7 +12,7 @@ from somabot.assembly.figures import builtin_figure, figure_names, load_figure
 from somabot.errors import PlanError
 from somabot.pipeline import execute, workspace
 from somabot.pipeline.plan import plan_assembly, plan_of
-from somabot.pipeline.program import write_program
+from somabot.pipeline.program import ProgramText, write_program
 from somabot.robot.language import parse
 from somabot.sim.run import Perturbation
 
@@ -105,6 +105,68 @@ def test_a_dropped_part_names_the_step_and_the_part(cube_plan):
     assert failed["step"].startswith(f"part {first} ")
 
 
+def _first_part_only(written, dx: float, then=()):
+    """The program up to the end of the first part's last step, its placing positions
+    (those over its place in the assembly) shifted ``dx`` mm along X, the lines
+    ``then``, then home; and its checkpoints."""
+    last = [cp for cp in written.checkpoints if cp.part == written.checkpoints[0].part][-1]
+    lines = written.text.splitlines()
+    end = next(k for k in range(last.line, len(lines)) if not lines[k].strip())
+    step = max(k for k in range(last.line) if lines[k].startswith("; "))
+    place = lines[last.line - 2].split()[1]  # the MOVEL down before the OPEN
+    xy = next(ln.split()[4:6] for ln in lines if ln.startswith(f"DEFPOS {place} "))
+    for k in range(step, end):
+        words = lines[k].split()
+        if words[:1] == ["DEFPOS"] and words[4:6] == xy:
+            words[4] = f"{float(words[4]) + dx:g}"
+            lines[k] = " ".join(words)
+    text = "\n".join(lines[:end] + list(then) + ["MOVE HOME", ""])
+    return ProgramText(text, [cp for cp in written.checkpoints if cp.line <= last.line]), last
+
+
+def test_a_piece_released_off_its_place_names_the_line_step_and_moment(cube_plan):
+    """The first piece set down 4 mm beside its place in the assembly (the rest of the
+    program left out): the report names the OPEN that left it there, its step and the
+    moment, and the checkpoints before it held."""
+    written, last = _first_part_only(write_program(cube_plan), 4.0)
+    result = execute.execute(parse(written.text), execute.tray_scene(cube_plan))
+    assert result.ok, result.problems  # no physics event: it was only put down wrongly
+    run = execute.assess(cube_plan, result, written)
+    failed = run.failed_step()
+    assert failed["kind"] == "off target" and failed["part"] == last.part
+    assert failed["line"] == failed["checkpoint_line"] == last.line
+    assert failed["step"] == last.step and failed["step"].startswith(f"part {last.part} ")
+    opened = next(s for s in result.trajectory.segments if s.line == last.line)
+    assert opened.t1 <= failed["time"] < opened.t1 + 0.1
+    assert f"the OPEN of line {last.line} left it off its place" in failed["text"]
+    followed = run.to_dict()["checkpoints"]
+    assert [c["line"] for c in followed] == [cp.line for cp in written.checkpoints]
+    assert all(c["ok"] for c in followed[:-1]) and not followed[-1]["ok"]
+    assert followed[-1]["position_error_mm"] == pytest.approx(4.0, abs=1.0)
+    assert followed[-1]["left_line"] == last.line
+
+
+def test_a_piece_knocked_off_its_place_names_the_line_and_moment(cube_plan):
+    """The first piece placed well, then swept off its place by the open fingers
+    (line 90 of the shortened program): the physics reports it misplaced, and its
+    checkpoint says when it left its place and during which line."""
+    sweep = ["DEFPOS KA = XYZ -50 370 80 -90 3", "DEFPOS KB = XYZ -50 370 30 -90 3",
+             "DEFPOS KC = XYZ 70 370 30 -90 3", "MOVE KA", "MOVEL KB", "MOVEL KC", "MOVEL KA"]
+    written, last = _first_part_only(write_program(cube_plan), 0.0, sweep)
+    lines = written.text.splitlines()
+    knock = lines.index("MOVEL KC") + 1
+    result = execute.execute(parse(written.text), execute.tray_scene(cube_plan))
+    run = execute.assess(cube_plan, result, written)
+    failed = run.failed_step()
+    assert failed["kind"] == "misplaced" and failed["part"] == last.part
+    assert failed["line"] == last.line and f"during line {knock}: MOVEL KC" in failed["text"]
+    swept = next(s for s in result.trajectory.segments if s.line == knock)
+    assert swept.t0 < failed["time"] < swept.t1
+    held = run.to_dict()["checkpoints"][-1]
+    assert held["line"] == last.line and not held["ok"] and held["left_line"] == knock
+    assert swept.t0 < held["left_at"] <= failed["time"]  # 2 mm is passed before 5 mm
+
+
 def test_checkpoints_follow_the_plan(cube_plan):
     written = write_program(cube_plan)
     last = {}
@@ -130,7 +192,11 @@ def test_report_json_contract(cube_plan, tmp_path):
     run = execute.simulate(cube_plan)
     data = json.loads(json.dumps(run.to_dict()))
     assert set(data) == {"figure", "success", "pieces", "failed_step", "sim_seconds",
-                         "wall_seconds", "peak_torque_nm"}
+                         "wall_seconds", "peak_torque_nm", "checkpoints"}
+    # Every release of the program was followed, and every piece stayed where it was left.
+    assert [c["line"] for c in data["checkpoints"]] == [
+        cp.line for cp in write_program(cube_plan).checkpoints]
+    assert all(c["ok"] and c["left_at"] is None for c in data["checkpoints"])
     # The cube is built within the motors' limits: every joint worked, none saturated.
     from somabot.sim.model import TORQUE_LIMITS
 

@@ -80,7 +80,23 @@ def test_release_in_mid_air_is_reported_misplaced():
     text = AB.read_text().replace("MOVEL B\n", "").replace("MOVEL B_UP\n", "")
     result = run.execute(language.parse(text), scene.load("ab"))
     miss = [e for e in result.problems if e.kind == "misplaced"]
-    assert miss and miss[0].part == "cube" and "after the OPEN of line" in miss[0].text
+    assert miss and miss[0].part == "cube" and "after the OPEN of line 17" in miss[0].text
+    # It fell as the fingers opened, long before the run ended: the report says when.
+    opened = next(s for s in result.trajectory.segments if s.line == 17)
+    assert opened.t0 <= miss[0].time < opened.t1 + 0.5 < result.trajectory.duration
+    assert f"at t = {miss[0].time:.2f} s, during line 17: OPEN" in miss[0].text
+
+
+def test_a_part_swept_off_its_place_names_the_line_and_the_moment():
+    text = ("DEFPOS HIGH = XYZ 300 -250 60 -90 30\nDEFPOS LOW = XYZ 300 -250 12 -90 30\n"
+            "DEFPOS PAST = XYZ 300 -90 12 -90 30\nMOVE HIGH\nMOVEL LOW\nMOVEL PAST\n"
+            "MOVEL HIGH\n")
+    result = run.execute(language.parse(text), scene.load("ab"))
+    [moved] = result.problems
+    assert moved.kind == "disturbed" and moved.part == "cube"
+    assert moved.line == 6 and moved.text.startswith("MOVEL PAST: part cube was never grasped")
+    sweep = next(s for s in result.trajectory.segments if s.line == 6)
+    assert sweep.t0 < moved.time < sweep.t1 and result.line_at(moved.time) == 6
 
 
 def test_closing_on_nothing_is_a_missed_grasp():
@@ -141,9 +157,11 @@ def test_a_polycube_moves_by_friction_alone(across, closing):
 def test_fast_mode_records_fewer_frames_and_checks_the_same(monkeypatch):
     prog, sc = language.load(AB), scene.load("ab")
     normal = run.execute(prog, sc)
+    # The caller decides: the environment of the process does not reach the run.
     monkeypatch.setenv("NBGRADER_EXECUTION", "validate")
-    assert run.fast_mode()
-    fast = run.execute(prog, sc)
+    monkeypatch.setenv("SOMABOT_FAST", "1")
+    assert len(run.execute(prog, sc).log.times) == len(normal.log.times)
+    fast = run.execute(prog, sc, fast=True)
     assert len(fast.log.times) < len(normal.log.times) / 2
     assert fast.ok and [e.kind for e in fast.events] == [e.kind for e in normal.events]
     assert np.allclose(fast.final["cube"].position, normal.final["cube"].position, atol=1e-6)

@@ -210,6 +210,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _simulate(args, figure: str, seed=None):
+    from somabot.grading.notebook import fast_runs
     from somabot.pipeline.execute import simulate
     from somabot.sim.run import Perturbation
 
@@ -222,7 +223,7 @@ def _simulate(args, figure: str, seed=None):
     perturb = Perturbation() if seed is not None else None
     live = LiveProgress(ap.sequence, enabled=not getattr(args, "json", False))
     try:
-        run = simulate(ap, seed=seed, perturb=perturb, progress=live)
+        run = simulate(ap, seed=seed, perturb=perturb, progress=live, fast=fast_runs())
     finally:
         live.done()
     _progress(f"simulated {run.result.sim_seconds:.0f} s in {run.wall_seconds:.1f} s")

@@ -45,6 +45,7 @@ def _perturbation(args: argparse.Namespace):
 
 
 def _run(args: argparse.Namespace) -> int:
+    from somabot.grading.notebook import fast_runs
     from somabot.robot.language import load
     from somabot.sim import scene as scenes
     from somabot.sim.run import execute
@@ -56,7 +57,8 @@ def _run(args: argparse.Namespace) -> int:
         from somabot.viz.scene3d import REPLAY_MARKER
 
         check_output(args.html, REPLAY_MARKER, force=args.force)
-    result = execute(program, scene, seed=args.seed, perturb=_perturbation(args))
+    result = execute(program, scene, seed=args.seed, perturb=_perturbation(args),
+                     fast=fast_runs())
     data = {"program": str(path), "scene": str(args.scene)} | result.to_dict()
     unwritten = None
     if args.html:
@@ -92,9 +94,11 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _rotate(args: argparse.Namespace) -> int:
+    from somabot.grading.notebook import fast_runs
     from somabot.sim.rotate import perform
 
-    r = perform(args.initial, args.code, seed=args.seed, perturb=_perturbation(args))
+    r = perform(args.initial, args.code, seed=args.seed, perturb=_perturbation(args),
+                fast=fast_runs())
     verdict = "as predicted" if r.ok else "NOT as predicted"
     text = (
         f"{r.code} from orientation {r.initial}: predicted {r.predicted}, measured "

@@ -16,6 +16,14 @@ def grading_mode() -> str | None:
     return os.environ.get("NBGRADER_EXECUTION") or None
 
 
+def fast_runs() -> bool:
+    """Whether simulations should record fewer frames (``fast`` of
+    :func:`somabot.sim.run.execute`): while nbgrader runs, or when ``SOMABOT_FAST`` is
+    set. The one place the environment decides it; the physics and the checks stay the
+    same."""
+    return bool(grading_mode() or os.environ.get("SOMABOT_FAST"))
+
+
 def show(fig, *, dpi: int = 80) -> None:
     """Display a matplotlib figure as a PNG (whatever the backend); under nbgrader only a
     one-line note is shown, to keep grading fast."""

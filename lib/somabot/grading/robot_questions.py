@@ -168,6 +168,7 @@ def _judge_program(answer, cases) -> Verdict:
     from somabot.grading.variants import a_to_c
     from somabot.robot.language import parse
     from somabot.rotation.orientations import angle_between, from_quaternion, orientation
+    from somabot.grading.notebook import fast_runs
     from somabot.sim.run import execute
 
     if type(answer) is not str:
@@ -183,7 +184,7 @@ def _judge_program(answer, cases) -> Verdict:
         program = parse(answer, source="your program")
         if too_long(program):
             return wrong(too_long(program))
-        run = execute(program, scene)
+        run = execute(program, scene, fast=fast_runs())
     except SomabotError as exc:
         return wrong(f"the robot could not run it: {exc}")
     if run.problems:

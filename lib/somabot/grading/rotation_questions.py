@@ -491,6 +491,7 @@ PROGRAM_FROM, PROGRAM_TO = 1, 17
 def _judge_program(answer, cases) -> Verdict:
     from somabot import workcell
     from somabot.errors import SomabotError
+    from somabot.grading.notebook import fast_runs
     from somabot.grading.programs import too_long
     from somabot.grading.variants import rotation
     from somabot.robot.language import parse
@@ -506,7 +507,7 @@ def _judge_program(answer, cases) -> Verdict:
         program = parse(answer, source="your program")
         if too_long(program):
             return wrong(too_long(program))
-        run = execute(program, interim_scene(start))
+        run = execute(program, interim_scene(start), fast=fast_runs())
     except SomabotError as exc:
         return wrong(f"the robot could not run it: {exc}")
     if run.problems:

@@ -5,6 +5,13 @@ The scene holds the seven pieces in their tray slots and the interim place's ped
 :func:`somabot.sim.run.execute` (contact friction only) and compares each piece's final
 pose with its pose in the plan. A symmetric piece counts as in place in any
 orientation that looks the same (:func:`somabot.rotation.objects.equivalent_orientations`).
+
+Every checkpoint of the program (where a release should leave a piece) is followed
+through the run's pose log (:func:`follow_checkpoints`): from the end of its ``OPEN``
+until the fingers next close on the piece, or the run ends, each recorded pose is
+compared with the checkpoint's at the same tolerances, so that a piece that ends off
+its place is reported with the line and the step that left it there and the simulated
+moment it left tolerance.
 """
 
 from __future__ import annotations
@@ -18,12 +25,12 @@ from somabot import workcell
 from somabot.assembly.pieces import PIECE_COLOURS, PIECE_LETTERS, PIECES, colour_rgb
 from somabot.pipeline import workspace
 from somabot.pipeline.plan import AssemblyPlan
-from somabot.pipeline.program import write_program
+from somabot.pipeline.program import Checkpoint, ProgramText, write_program
 from somabot.pipeline.reorient import posed
 from somabot.robot.language import parse
 from somabot.rotation.objects import equivalent_orientations
 from somabot.rotation.orientations import angle_between, from_quaternion, orientation, quaternion
-from somabot.sim.run import Perturbation, RunResult, execute
+from somabot.sim.run import EventKind, Perturbation, RunResult, execute
 from somabot.sim.scene import Fixture, Part, Scene, pedestal
 
 #: Tolerances of the final check: position (mm) and angle (deg) (:mod:`somabot.workcell`).
@@ -118,6 +125,88 @@ def check_piece(ap: AssemblyPlan, piece: str, position, quat) -> PieceCheck:
     return PieceCheck(piece, best[1], best[0])
 
 
+def pose_errors(piece: str, pose: int, origin, positions, quats) -> tuple[np.ndarray, np.ndarray]:
+    """Position (mm) and angle (deg) errors of measured poses of a piece (``positions``
+    (n, 3) of its marked cube, MuJoCo ``quats`` (n, 4)) from ``pose`` with its cell
+    (0, 0, 0) at ``origin``, each taken up to the piece's symmetry as :func:`check_piece`
+    does: the orientation that looks the same and is nearest in angle."""
+    quats = np.asarray(quats, dtype=float)
+    quats = quats / np.linalg.norm(quats, axis=1, keepdims=True)
+    best_angle = best_dist = None
+    for same in equivalent_orientations(sorted(PIECES[piece]), pose):
+        q = np.asarray(quaternion(orientation(same).matrix))
+        # The angle between two rotations from their quaternions: 2 acos |<q1, q2>|.
+        angle = np.degrees(2 * np.arccos(np.clip(np.abs(quats @ q), 0.0, 1.0)))
+        dist = np.linalg.norm(np.asarray(positions) - marked_position(piece, same, origin), axis=1)
+        if best_angle is None:
+            best_angle, best_dist = angle, dist
+        else:
+            better = (angle < best_angle) | ((angle == best_angle) & (dist < best_dist))
+            best_angle = np.where(better, angle, best_angle)
+            best_dist = np.where(better, dist, best_dist)
+    return best_dist, best_angle
+
+
+@dataclass(frozen=True)
+class CheckpointCheck:
+    """A checkpoint followed through the run: the largest errors while the piece stood
+    there (from the end of the checkpoint's ``OPEN`` until the fingers next closed on
+    it, or the run ended), and when and during which line it first left tolerance
+    (``None``: it never did; ``left_line`` is the checkpoint's own line if it was off
+    from the start)."""
+
+    checkpoint: Checkpoint
+    position_error_mm: float
+    angle_error_deg: float
+    left_at: float | None = None
+    left_line: int | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.left_at is None
+
+    def to_dict(self) -> dict:
+        cp = self.checkpoint
+        return {"line": cp.line, "part": cp.part, "step": cp.step, "ok": self.ok,
+                "position_error_mm": round(self.position_error_mm, 3),
+                "angle_error_deg": round(self.angle_error_deg, 3),
+                "left_at": None if self.left_at is None else round(self.left_at, 3),
+                "left_line": self.left_line}
+
+
+def _standing(result: RunResult, cp: Checkpoint) -> tuple[float, float]:
+    """From when to when the piece should stand at checkpoint ``cp``: the end of its
+    ``OPEN``, and the start of the next ``CLOSE`` that grasped it (or the run's end)."""
+    segments = result.trajectory.segments
+    start = next(s.t1 for s in segments if s.line == cp.line)
+    closes = [s.t0 for e in result.events if e.kind == EventKind.GRASP and e.part == cp.part
+              for s in segments if s.line == e.line and s.kind == "close" and s.t0 >= start]
+    return start, min(closes, default=np.inf)
+
+
+def follow_checkpoints(result: RunResult, checkpoints) -> list[CheckpointCheck]:
+    """Each checkpoint compared with the piece's recorded poses while it should stand
+    there, at the final check's tolerances (:data:`POSITION_TOLERANCE_MM`,
+    :data:`ANGLE_TOLERANCE_DEG`)."""
+    log, out = result.log, []
+    for cp in checkpoints:
+        start, end = _standing(result, cp)
+        frames = np.flatnonzero((log.times >= start - 1e-9) & (log.times < end))
+        if not len(frames):  # a checkpoint the run did not get to hold
+            continue
+        b = log.bodies.index(cp.part)
+        dist, angle = pose_errors(cp.part, cp.orientation, cp.origin,
+                                  log.positions[frames, b], log.quaternions[frames, b])
+        off = np.flatnonzero((dist > POSITION_TOLERANCE_MM) | (angle > ANGLE_TOLERANCE_DEG))
+        left_at = left_line = None
+        if len(off):
+            left_at = float(log.times[frames[off[0]]])
+            left_line = cp.line if off[0] == 0 else result.line_at(left_at)
+        out.append(CheckpointCheck(cp, float(dist.max()), float(angle.max()), left_at,
+                                   left_line))
+    return out
+
+
 @dataclass
 class AssemblyRun:
     """A simulated assembly: the plan, the physics run, the per-piece checks."""
@@ -128,24 +217,47 @@ class AssemblyRun:
     wall_seconds: float
     program_text: str = ""
     checkpoints: tuple = ()
+    #: The checkpoints followed through the run (:func:`follow_checkpoints`).
+    followed: tuple = ()
 
     @property
     def success(self) -> bool:
         return self.result.ok and all(c.ok for c in self.checks)
 
     def failed_step(self) -> dict | None:
-        """The first thing that went wrong: a physics event, else a misplaced piece."""
+        """The first thing that went wrong: a physics event, else a piece off its place
+        (with the line and step that left it off, and when; ``checkpoint_line`` is the
+        ``OPEN`` that had put it there)."""
         if self.result.problems:
             e = self.result.problems[0]
             return {"kind": str(e.kind), "line": e.line, "part": e.part, "text": e.text,
-                    "time": round(e.time, 3), "step": _step_comment(self, e.line)}
+                    "time": round(e.time, 3), "step": _step_comment(self, e.line),
+                    "checkpoint_line": None}
         for c in self.checks:
             if not c.ok:
-                return {"kind": "off target", "line": None, "part": c.piece,
-                        "text": f"piece {c.piece} ended {c.position_error_mm:.1f} mm and "
-                                f"{c.angle_error_deg:.1f} deg from its place in the plan",
-                        "time": None, "step": None}
+                return self._off_target(c)
         return None
+
+    def _off_target(self, c: PieceCheck) -> dict:
+        text = (f"piece {c.piece} ended {c.position_error_mm:.1f} mm and "
+                f"{c.angle_error_deg:.1f} deg from its place in the plan")
+        strayed = [f for f in self.followed if f.checkpoint.part == c.piece and not f.ok]
+        if not strayed:  # never released where the plan wanted it
+            return {"kind": "off target", "line": None, "part": c.piece, "text": text,
+                    "time": None, "step": None, "checkpoint_line": None}
+        f = strayed[-1]  # the last place it left: the one it should have stayed at
+        cp = f.checkpoint
+        if f.left_line == cp.line:
+            text += (f": the OPEN of line {cp.line} left it off its place (t = "
+                     f"{f.left_at:.2f} s)")
+        else:
+            statement = _line_text(self.program_text, f.left_line)
+            text += (f": it left its place at t = {f.left_at:.2f} s, during line "
+                     f"{f.left_line} ({statement}), after the OPEN of line {cp.line} had "
+                     "put it there")
+        return {"kind": "off target", "line": f.left_line, "part": c.piece, "text": text,
+                "time": round(f.left_at, 3), "step": _step_comment(self, f.left_line),
+                "checkpoint_line": cp.line}
 
     def to_dict(self) -> dict:
         return {
@@ -153,10 +265,17 @@ class AssemblyRun:
             "success": self.success,
             "pieces": [c.to_dict() for c in self.checks],
             "failed_step": self.failed_step(),
+            "checkpoints": [f.to_dict() for f in self.followed],
             "sim_seconds": round(self.result.sim_seconds, 3),
             "wall_seconds": round(self.wall_seconds, 3),
             "peak_torque_nm": {j: round(v, 3) for j, v in self.result.peak_torque.items()},
         }
+
+
+def _line_text(text: str, line: int) -> str:
+    """Line ``line`` (from 1) of a program, without its comment."""
+    lines = text.splitlines()
+    return lines[line - 1].split(";", 1)[0].strip() if 0 < line <= len(lines) else ""
 
 
 def _step_comment(run: AssemblyRun, line: int) -> str | None:
@@ -195,10 +314,23 @@ def progress_text(sequence, t: float, total: float, step: str | None,
     return f"{part or 'starting'} | {t:.0f} of {total:.0f} s simulated{eta}"
 
 
+def assess(ap: AssemblyPlan, result: RunResult, written: ProgramText,
+           wall_seconds: float = 0.0) -> AssemblyRun:
+    """A run of ``written`` (its text and checkpoints) checked against the plan: every
+    piece's final pose, and every checkpoint through the run."""
+    checks = [check_piece(ap, p, result.final[p].position, result.final[p].quaternion)
+              for p in ap.sequence]
+    return AssemblyRun(ap, result, checks, wall_seconds, written.text,
+                       tuple(written.checkpoints),
+                       tuple(follow_checkpoints(result, written.checkpoints)))
+
+
 def simulate(ap: AssemblyPlan, *, seed: int | None = None,
-             perturb: Perturbation | None = None, progress=None) -> AssemblyRun:
+             perturb: Perturbation | None = None, progress=None,
+             fast: bool = False) -> AssemblyRun:
     """Run the plan's program in MuJoCo and check every piece. ``progress``, if given, is
-    called now and then with ``(simulated s, total simulated s, step comment)``."""
+    called now and then with ``(simulated s, total simulated s, step comment)``;
+    ``fast`` records fewer frames (:func:`somabot.sim.run.execute`)."""
     t0 = time.perf_counter()
     written = write_program(ap)
     program = parse(written.text, source=f"assembly of {ap.figure}")
@@ -207,8 +339,6 @@ def simulate(ap: AssemblyPlan, *, seed: int | None = None,
     if progress is not None:
         def tick(t: float, total: float, line: int) -> None:
             progress(t, total, step_at(lines, line))
-    result = execute(program, tray_scene(ap), seed=seed, perturb=perturb, progress=tick)
-    checks = [check_piece(ap, p, result.final[p].position, result.final[p].quaternion)
-              for p in ap.sequence]
-    return AssemblyRun(ap, result, checks, time.perf_counter() - t0, written.text,
-                       tuple(written.checkpoints))
+    result = execute(program, tray_scene(ap), seed=seed, perturb=perturb, progress=tick,
+                     fast=fast)
+    return assess(ap, result, written, time.perf_counter() - t0)

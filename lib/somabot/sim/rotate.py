@@ -80,13 +80,15 @@ def perform(
     seed: int | None = None,
     perturb: Perturbation | None = None,
     speed: float = 1.0,
+    fast: bool = False,
 ) -> RotationResult:
-    """Perform ``code`` on the cube in orientation ``initial`` at the interim place."""
+    """Perform ``code`` on the cube in orientation ``initial`` at the interim place
+    (``fast``: fewer frames recorded, :func:`~somabot.sim.run.execute`)."""
     a = parse_number(initial)
     c = parse_code(code)
     predicted = apply(a, c)
     result = execute(rotation_program(c), interim_scene(a), seed=seed, perturb=perturb,
-                     speed=speed)
+                     speed=speed, fast=fast)
     start, end = result.initial["cube"], result.final["cube"]
     angle = angle_between(from_quaternion(end.quaternion), orientation(predicted).matrix)
     err = float(np.linalg.norm(np.asarray(end.position) - np.asarray(workcell.INTERIM_CENTRE)))

@@ -12,7 +12,8 @@ that is no longer squeezed for :data:`LOST_CONTACT_S`, or shifts more than
 the line being executed and the part). At each ``OPEN`` the held parts are *released*;
 a part that ends more than :data:`PLACE_TOLERANCE_MM` from where it was released is
 **misplaced**, and a part never grasped that ends more than that from its start was
-**disturbed**. ``CLOSE`` holding nothing is a **missed** grasp; the arm touching the
+**disturbed**; both name the moment the part first strayed that far and the line then
+being executed. ``CLOSE`` holding nothing is a **missed** grasp; the arm touching the
 table or a fixture is a **collision** (once per body, obstacle and line). :attr:`RunResult.ok` is
 true only if none of these happened.
 """
@@ -20,7 +21,6 @@ true only if none of these happened.
 from __future__ import annotations
 
 import math
-import os
 import time
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
@@ -47,12 +47,10 @@ PLACE_TOLERANCE_MM = workcell.SETTLED_TOLERANCE_MM
 PRE_SETTLE_S = 0.3
 #: Control (set-point) period (s).
 CONTROL_DT = 0.005
-
-
-def fast_mode() -> bool:
-    """True under nbgrader (``NBGRADER_EXECUTION``) or ``SOMABOT_FAST``: runs record fewer
-    frames. The physics, the motions and every check stay the same."""
-    return bool(os.environ.get("NBGRADER_EXECUTION") or os.environ.get("SOMABOT_FAST"))
+#: How often a run records every body's pose and looks at contacts (s), and how often
+#: a *fast* run does (fewer frames to keep; the physics and the motions stay the same).
+RECORD_DT = 0.02
+FAST_RECORD_DT = 0.05
 
 
 #: The largest shift of a perturbation (mm): a part moved further has left its tray.
@@ -180,6 +178,11 @@ class RunResult:
     @property
     def ok(self) -> bool:
         return not self.problems
+
+    def line_at(self, t: float) -> int:
+        """The program line being executed at simulated time ``t`` (s)."""
+        segments = self.trajectory.segments
+        return next((s.line for s in segments if t < s.t1), segments[-1].line)
 
     @property
     def real_time_factor(self) -> float:
@@ -325,6 +328,9 @@ class _GraspMonitor:
         self.lost_since: dict[str, float] = {}
         self.released: dict[str, tuple[np.ndarray, int]] = {}  # part -> (position mm, line)
         self.start = {n: d.xpos[b] * 1000 for n, b in ids.parts.items()}
+        # part -> (time, line, statement) when it first strayed more than
+        # PLACE_TOLERANCE_MM from where it was left (its start, or its last release)
+        self.strayed: dict[str, tuple[float, int, str]] = {}
 
     def _add(self, kind: EventKind, t: float, line: int, part: str, text: str) -> None:
         self.events.append(Event(kind, t, line, part, text))
@@ -334,6 +340,7 @@ class _GraspMonitor:
         grasped = sorted(_gripped(self.m, self.d, self.ids))
         for p in grasped:
             self.held[p] = _in_tcp_frame(self.d, self.ids, self.ids.parts[p])
+            self.strayed.pop(p, None)
             self._add(EventKind.GRASP, t, seg.line, p, seg.text)
         if not grasped:
             self._add(EventKind.MISSED, t, seg.line, "",
@@ -343,13 +350,16 @@ class _GraspMonitor:
         """An ``OPEN`` begins: every held part is released where it is now."""
         for p in list(self.held):
             self.released[p] = (self.d.xpos[self.ids.parts[p]] * 1000, seg.line)
+            self.strayed.pop(p, None)
             self._add(EventKind.RELEASE, t, seg.line, p, seg.text)
         self.held.clear()
         self.lost_since.clear()
 
     def watch(self, t: float, seg) -> None:
         """A held part that slipped more than :data:`SLIP_MM` or has not been squeezed
-        for :data:`LOST_CONTACT_S` is dropped."""
+        for :data:`LOST_CONTACT_S` is dropped; a part not held that first strays from
+        where it was left is noted (when, and during which line)."""
+        self._watch_strays(t, seg)
         if not self.held:
             return
         gripped = _gripped(self.m, self.d, self.ids)
@@ -368,21 +378,35 @@ class _GraspMonitor:
                 del self.held[p]
                 self.lost_since.pop(p, None)
 
-    def finish(self, t_end: float, final: dict[str, PartPose]) -> None:
-        """Where the parts ended against where they were left (or started)."""
+    def _left_at(self, p: str) -> np.ndarray:
+        return self.released[p][0] if p in self.released else self.start[p]
+
+    def _watch_strays(self, t: float, seg) -> None:
+        for p, b in self.ids.parts.items():
+            if p in self.held or p in self.strayed:
+                continue
+            if np.linalg.norm(self.d.xpos[b] * 1000 - self._left_at(p)) > PLACE_TOLERANCE_MM:
+                self.strayed[p] = (t, seg.line, seg.text)
+
+    def finish(self, t_end: float, last, final: dict[str, PartPose]) -> None:
+        """Where the parts ended against where they were left (or started); ``last`` is
+        the trajectory's last segment (a part that strayed unseen strayed there)."""
         dropped = {e.part for e in self.events if e.kind == EventKind.DROP}
         for p, (where, line) in self.released.items():
             dist = float(np.linalg.norm(np.asarray(final[p].position) - where))
             if dist > PLACE_TOLERANCE_MM and p not in dropped:
-                self._add(EventKind.MISPLACED, t_end, line, p,
+                t, during, text = self.strayed.get(p, (t_end, last.line, last.text))
+                self._add(EventKind.MISPLACED, t, line, p,
                           f"part {p} moved {dist:.1f} mm after the OPEN of line {line} "
-                          "released it")
+                          f"released it (it left its place at t = {t:.2f} s, during line "
+                          f"{during}: {text})")
         grasped_ever = {e.part for e in self.events if e.kind == EventKind.GRASP}
         for p, where in self.start.items():
             dist = float(np.linalg.norm(np.asarray(final[p].position) - where))
             if p not in grasped_ever and dist > PLACE_TOLERANCE_MM:
-                self._add(EventKind.DISTURBED, t_end, 0, p,
-                          f"part {p} was never grasped but moved {dist:.1f} mm")
+                t, during, text = self.strayed.get(p, (t_end, last.line, last.text))
+                self._add(EventKind.DISTURBED, t, during, p,
+                          f"{text}: part {p} was never grasped but moved {dist:.1f} mm")
 
 
 class _CollisionMonitor:
@@ -434,6 +458,95 @@ def _statement_boundaries(traj: Trajectory, t: float, index: list[int]):
             yield ended, nxt
 
 
+def _check_runnable(program: Program, scene: Scene) -> None:
+    if not isinstance(scene, Scene):
+        raise InputError(f"execute() needs a Scene, got {type(scene).__name__}")
+    if not program.statements:  # nothing would move: a wrong file, or not written yet
+        where = f"{program.source}: " if program.source else ""
+        raise ProgramError(f"{where}the program has no commands (MOVE, MOVEL, OPEN, CLOSE "
+                           "or DELAY); nothing would run")
+    check(scene)
+
+
+class _Simulation:
+    """One run: the MuJoCo model and data, the set-points driving it, the monitors."""
+
+    def __init__(self, program: Program, scene: Scene, traj: Trajectory,
+                 m: mujoco.MjModel, record_dt: float) -> None:
+        self.traj, self.m = traj, m
+        self.d = mujoco.MjData(m)
+        mujoco.mj_resetDataKeyframe(m, self.d, m.key("home").id)
+        mujoco.mj_forward(m, self.d)
+        self.ids = _Ids(m, scene)
+        self.statements = {st.line: st for st in program.statements}
+        self.substeps = max(1, round(CONTROL_DT / m.opt.timestep))
+        self.record_every = max(1, round(record_dt / CONTROL_DT))
+        self.events: list[Event] = []
+        self.seg_index = [0]
+        # qfrc_actuator: the servo's force plus the gravity compensation routed through it.
+        self.peak = np.zeros(len(model.ARM_JOINTS))
+
+    def _poses(self) -> dict[str, PartPose]:
+        d = self.d
+        return {n: part_pose(n, d.xpos[b] * 1000, d.xquat[b]) for n, b in self.ids.parts.items()}
+
+    def settle(self) -> dict[str, PartPose]:
+        """Let the parts settle on their supports with the arm holding its home pose; the
+        monitors start from there. Returns the parts' poses then."""
+        m, d, ids, traj = self.m, self.d, self.ids, self.traj
+        d.ctrl[ids.arm_ctrl] = np.radians(traj.joints[0])
+        d.ctrl[ids.gripper_ctrl] = traj.opening[0] / 1000
+        mujoco.mj_step(m, d, max(1, round(PRE_SETTLE_S / m.opt.timestep)))
+        self.grasps = _GraspMonitor(m, d, ids, self.events)
+        self.collisions = _CollisionMonitor(m, d, ids, self.events)
+        self.recorder = _PoseRecorder(m, d, ids, traj, d.time)
+        return self._poses()
+
+    def _boundaries(self, t: float) -> None:
+        """Grasps at the end of a ``CLOSE``, releases at the start of an ``OPEN``."""
+        for ended, nxt in _statement_boundaries(self.traj, t, self.seg_index):
+            if isinstance(self.statements.get(ended.line), Close):
+                self.grasps.closed(t, ended)
+            if nxt.line != ended.line and isinstance(self.statements.get(nxt.line), Open):
+                self.grasps.opening(t, nxt)
+
+    def step(self, k: int) -> int:
+        """Drive control step ``k`` and watch it; returns the line it belongs to."""
+        m, d, ids, traj = self.m, self.d, self.ids, self.traj
+        t = float(traj.t[k])
+        self._boundaries(t)
+        seg = traj.segments[self.seg_index[0]]
+        d.ctrl[ids.arm_ctrl] = (np.radians(traj.joints[k])
+                                + ids.kv_over_kp * np.radians(traj.velocities[k]))
+        d.ctrl[ids.gripper_ctrl] = traj.opening[k] / 1000
+        mujoco.mj_step(m, d, self.substeps)
+        np.maximum(self.peak, np.abs(d.qfrc_actuator[ids.arm_dof]), out=self.peak)
+        if k % self.record_every == 0 or k == len(traj.t) - 1:
+            if not np.all(np.isfinite(d.qpos)):
+                raise SimulationError(f"the simulation diverged at t = {t:.2f} s (line {seg.line})")
+            self.recorder.record(k)
+            self.collisions.watch(t, seg)
+            self.grasps.watch(t, seg)
+        return seg.line
+
+    def drive(self, progress) -> None:
+        """Every control step of the trajectory; ``progress`` once a simulated second."""
+        n, total = len(self.traj.t), float(self.traj.t[-1])
+        every = max(1, round(1.0 / CONTROL_DT))
+        for k in range(n):
+            line = self.step(k)
+            if progress is not None and (k % every == 0 or k == n - 1):
+                progress(float(self.traj.t[k]), total, line)
+
+    def result(self, initial: dict[str, PartPose], wall: float) -> RunResult:
+        final = self._poses()
+        self.grasps.finish(float(self.traj.t[-1]), self.traj.segments[-1], final)
+        self.events.sort(key=lambda e: e.time)  # what the end found, at when it happened
+        return RunResult(initial, final, self.events, self.recorder.log(), self.traj,
+                         self.d.time - self.recorder.t_start, wall, self.m,
+                         dict(zip(model.ARM_JOINTS, (float(v) for v in self.peak))))
+
+
 def execute(
     program: Program,
     scene: Scene,
@@ -442,6 +555,7 @@ def execute(
     perturb: Perturbation | None = None,
     speed: float = 1.0,
     record_dt: float | None = None,
+    fast: bool = False,
     timestep: float = model.TIMESTEP,
     sleep: bool = model.SLEEP,
     progress=None,
@@ -450,72 +564,23 @@ def execute(
 
     ``perturb`` disturbs the parts' initial poses at random (``seed`` makes it
     reproducible). ``speed`` scales the program's default motion durations; ``timestep``
-    and ``sleep`` are the physics' (:mod:`somabot.sim.model`). ``progress``, if given, is
-    called now and then with ``(simulated seconds, total simulated seconds, line)``.
-    Raises :class:`KinematicsError` / :class:`ProgramError` for a program the arm cannot
-    run, :class:`SimulationError` if the physics diverges."""
-    if not isinstance(scene, Scene):
-        raise InputError(f"execute() needs a Scene, got {type(scene).__name__}")
-    if not program.statements:  # nothing would move: a wrong file, or not written yet
-        where = f"{program.source}: " if program.source else ""
-        raise ProgramError(f"{where}the program has no commands (MOVE, MOVEL, OPEN, CLOSE "
-                           "or DELAY); nothing would run")
-    check(scene)
+    and ``sleep`` are the physics' (:mod:`somabot.sim.model`). The poses are recorded
+    every ``record_dt`` (default :data:`RECORD_DT`, or :data:`FAST_RECORD_DT` when
+    ``fast``: the caller decides, e.g. while a notebook is graded). ``progress``, if
+    given, is called now and then with ``(simulated seconds, total simulated seconds,
+    line)``. Raises :class:`KinematicsError` / :class:`ProgramError` for a program the
+    arm cannot run, :class:`SimulationError` if the physics diverges."""
+    _check_runnable(program, scene)
     if perturb is not None:
         scene = perturb_scene(scene, perturb, seed)
-    record_dt = record_dt or (0.05 if fast_mode() else 0.02)
     traj = trajectory_of(program, dt=CONTROL_DT, speed=speed)
-    m = model.build_scene(scene, timestep=timestep, sleep=sleep)
-    d = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
-    mujoco.mj_forward(m, d)
-    ids = _Ids(m, scene)
-    substeps = max(1, round(CONTROL_DT / m.opt.timestep))
-    record_every = max(1, round(record_dt / CONTROL_DT))
-    progress_every = max(1, round(1.0 / CONTROL_DT))  # once a simulated second
-
+    sim = _Simulation(program, scene, traj,
+                      model.build_scene(scene, timestep=timestep, sleep=sleep),
+                      record_dt or (FAST_RECORD_DT if fast else RECORD_DT))
     wall0 = time.perf_counter()
-    # Let the parts settle on their supports with the arm holding its home pose.
-    d.ctrl[ids.arm_ctrl] = np.radians(traj.joints[0])
-    d.ctrl[ids.gripper_ctrl] = traj.opening[0] / 1000
-    mujoco.mj_step(m, d, max(1, round(PRE_SETTLE_S / m.opt.timestep)))
-    initial = {n: part_pose(n, d.xpos[b] * 1000, d.xquat[b]) for n, b in ids.parts.items()}
-
-    events: list[Event] = []
-    grasps = _GraspMonitor(m, d, ids, events)
-    collisions = _CollisionMonitor(m, d, ids, events)
-    recorder = _PoseRecorder(m, d, ids, traj, d.time)
-    statements = {st.line: st for st in program.statements}
-    seg_index = [0]
-    n = len(traj.t)
-    # qfrc_actuator: the servo's force plus the gravity compensation routed through it.
-    peak = np.zeros(len(model.ARM_JOINTS))
-    for k in range(n):
-        t = float(traj.t[k])
-        for ended, nxt in _statement_boundaries(traj, t, seg_index):
-            if isinstance(statements.get(ended.line), Close):
-                grasps.closed(t, ended)
-            if nxt.line != ended.line and isinstance(statements.get(nxt.line), Open):
-                grasps.opening(t, nxt)
-        seg = traj.segments[seg_index[0]]
-        d.ctrl[ids.arm_ctrl] = (np.radians(traj.joints[k])
-                                + ids.kv_over_kp * np.radians(traj.velocities[k]))
-        d.ctrl[ids.gripper_ctrl] = traj.opening[k] / 1000
-        mujoco.mj_step(m, d, substeps)
-        np.maximum(peak, np.abs(d.qfrc_actuator[ids.arm_dof]), out=peak)
-        if k % record_every == 0 or k == n - 1:
-            if not np.all(np.isfinite(d.qpos)):
-                raise SimulationError(f"the simulation diverged at t = {t:.2f} s (line {seg.line})")
-            recorder.record(k)
-            collisions.watch(t, seg)
-            grasps.watch(t, seg)
-        if progress is not None and (k % progress_every == 0 or k == n - 1):
-            progress(t, float(traj.t[-1]), seg.line)
-    wall = time.perf_counter() - wall0
-    final = {n: part_pose(n, d.xpos[b] * 1000, d.xquat[b]) for n, b in ids.parts.items()}
-    grasps.finish(float(traj.t[-1]), final)
-    return RunResult(initial, final, events, recorder.log(), traj, d.time - recorder.t_start,
-                     wall, m, dict(zip(model.ARM_JOINTS, (float(v) for v in peak))))
+    initial = sim.settle()
+    sim.drive(progress)
+    return sim.result(initial, time.perf_counter() - wall0)
 
 
 def measure_arm(joints_deg) -> np.ndarray:
