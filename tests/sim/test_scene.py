@@ -111,3 +111,25 @@ def test_scene_file_parts_with_gap_axes_and_a_hidden_arrow():
                 {"hidden_arrow": True, "gap_axes": [1, 0, 1]}, {"hidden_arrow": "yes"}):
         with pytest.raises(InputError, match="gap_axes|hidden_arrow"):
             from_dict({"parts": [l_piece | bad]})
+
+
+@pytest.mark.parametrize("fields, fragment", [
+    ({"name": "a b"}, "letters, digits"),
+    ({"quaternion": [1, 0, 0, 0], "orientation": 2}, "not both"),
+    ({"quaternion": [0, 0, 0, 0]}, "quaternion is zero"),
+    ({"yaw": "north"}, "yaw must be a number"),
+    ({"cells": [[0, 0, 0]], "marked": [1, 0, 0]}, "not one of its cells"),
+    ({"density": True}, "density must be a positive number"),
+    ({"color": [0.5, 0.5, 2]}, "color components"),
+])
+def test_part_errors_name_the_part_and_the_field(fields, fragment):
+    with pytest.raises(InputError, match=fragment):
+        S.part_from_dict({"name": "c", "position": [300, 0, 10]} | fields)
+
+
+def test_a_part_from_every_field():
+    p = S.part_from_dict({"name": "c", "position": [300, 0, 10], "quaternion": [2, 0, 0, 0],
+                          "friction": 0.5, "density": 800, "color": [0.1, 0.2, 0.3]})
+    assert p.quaternion == (1.0, 0.0, 0.0, 0.0)  # normalised
+    assert (p.friction, p.density, p.color) == (0.5, 800.0, (0.1, 0.2, 0.3))
+    assert p.cells == ((0, 0, 0),) and p.marked == (0, 0, 0)

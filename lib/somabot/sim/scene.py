@@ -230,22 +230,34 @@ def _connected(cells) -> bool:
     return len(seen) == len(cells)
 
 
+#: The fields of a part in a scene file.
+PART_FIELDS = frozenset({"name", "position", "orientation", "yaw", "quaternion", "cells",
+                         "marked", "friction", "density", "color", "gap_axes",
+                         "hidden_arrow"})
+
+
 def part_from_dict(d: dict, index: int = 0) -> Part:
     """One part of a scene file (see the module docstring)."""
     if not isinstance(d, dict):
         raise InputError(f"part {index + 1} must be an object, got {d!r}")
-    known = {"name", "position", "orientation", "yaw", "quaternion", "cells", "marked",
-             "friction", "density", "color", "gap_axes", "hidden_arrow"}
-    unknown = set(d) - known
     name = d.get("name", f"part{index + 1}")
     if not isinstance(name, str) or not name.replace("_", "").isalnum():
         raise InputError(f"part {index + 1}: name must be letters, digits and '_', got {name!r}")
     what = f"part {name!r}"
+    unknown = set(d) - PART_FIELDS
     if unknown:
-        raise InputError(f"{what}: unknown field(s) {sorted(unknown)}; known: {sorted(known)}")
+        raise InputError(f"{what}: unknown field(s) {sorted(unknown)}; known: "
+                         f"{sorted(PART_FIELDS)}")
     if "position" not in d:
         raise InputError(f"{what} has no position [x, y, z] (mm)")
     position = _vector(d["position"], 3, f"{what}: position")
+    cells, marked = _shape(d, what)
+    return Part(name, position, _rotation(d, what), cells, marked, **_material(d, what))
+
+
+def _shape(d: dict, what: str) -> tuple[tuple[tuple[int, int, int], ...], tuple[int, int, int]]:
+    """A part's cells and its marked cell, whose +X face (the arrow) must show unless
+    ``hidden_arrow`` says another cell covers it."""
     cells = _cells(d.get("cells", [[0, 0, 0]]), f"{what}: cells")
     if not _connected(cells):
         raise InputError(f"{what}: the cells must be face-connected")
@@ -259,22 +271,30 @@ def part_from_dict(d: dict, index: int = 0) -> Part:
         raise InputError(
             f"{what}: the marked cell's +X face (where the arrow is) is covered by another cell"
         )
+    return cells, marked
+
+
+def _rotation(d: dict, what: str) -> tuple[float, float, float, float]:
+    """A part's quaternion: given as one, or as an orientation number and a yaw."""
     if "quaternion" in d:
         if "orientation" in d or "yaw" in d:
             raise InputError(f"{what}: give either quaternion or orientation (+ yaw), not both")
         q = np.array(_vector(d["quaternion"], 4, f"{what}: quaternion"))
         if np.linalg.norm(q) < 1e-9:
             raise InputError(f"{what}: the quaternion is zero")
-        quat = tuple(float(v) for v in q / np.linalg.norm(q))
-    else:
-        try:
-            number = parse_number(d.get("orientation", 1))
-        except InputError as exc:
-            raise InputError(f"{what}: {exc}") from None
-        yaw = d.get("yaw", 0.0)
-        if isinstance(yaw, bool) or not isinstance(yaw, (int, float)) or not math.isfinite(yaw):
-            raise InputError(f"{what}: yaw must be a number of degrees, got {yaw!r}")
-        quat = yaw_quaternion(number, float(yaw))
+        return tuple(float(v) for v in q / np.linalg.norm(q))
+    try:
+        number = parse_number(d.get("orientation", 1))
+    except InputError as exc:
+        raise InputError(f"{what}: {exc}") from None
+    yaw = d.get("yaw", 0.0)
+    if isinstance(yaw, bool) or not isinstance(yaw, (int, float)) or not math.isfinite(yaw):
+        raise InputError(f"{what}: yaw must be a number of degrees, got {yaw!r}")
+    return yaw_quaternion(number, float(yaw))
+
+
+def _material(d: dict, what: str) -> dict:
+    """The optional fields of a part: friction, density, color and gap_axes."""
     options = {}
     for key, lo in (("friction", 0.0), ("density", 0.0)):
         if key in d:
@@ -292,7 +312,7 @@ def part_from_dict(d: dict, index: int = 0) -> Part:
         if not isinstance(g, list) or len(g) != 3 or not all(isinstance(v, bool) for v in g):
             raise InputError(f"{what}: gap_axes must be a list of 3 booleans, got {g!r}")
         options["gap_axes"] = tuple(g)
-    return Part(name, position, quat, cells, marked, **options)
+    return options
 
 
 #: How high above the table a part may start (mm): far above the arm's reach.
