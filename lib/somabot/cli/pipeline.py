@@ -8,7 +8,8 @@
   was written for (for ``somabot run FILE --scene FILE``).
 * ``simulate FIGURE --json``: ``{"figure", "success", "pieces": [{"piece",
   "position_error_mm", "angle_error_deg", "ok"}], "failed_step", "sim_seconds",
-  "wall_seconds", "peak_torque_nm": {joint: N m}}``; exit 1 when the assembly failed.
+  "wall_seconds", "peak_torque_nm": {joint: N m}, "checkpoints"}``; exit 1 when the
+  assembly failed. ``SOMABOT_FAST`` set: fewer frames recorded (the checks the same).
 * ``demo``: plan and simulate the cube, write the HTML report, print a summary.
 """
 

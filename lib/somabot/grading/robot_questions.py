@@ -165,10 +165,10 @@ def program_scene(places: dict):
 
 def _judge_program(answer, cases) -> Verdict:
     from somabot.errors import SomabotError
+    from somabot.grading.notebook import fast_runs
     from somabot.grading.variants import a_to_c
     from somabot.robot.language import parse
     from somabot.rotation.orientations import angle_between, from_quaternion, orientation
-    from somabot.grading.notebook import fast_runs
     from somabot.sim.run import execute
 
     if type(answer) is not str:
