@@ -162,6 +162,14 @@ def test_fast_mode_records_fewer_frames_and_checks_the_same(monkeypatch):
     monkeypatch.setenv("SOMABOT_FAST", "1")
     assert len(run.execute(prog, sc).log.times) == len(normal.log.times)
     fast = run.execute(prog, sc, fast=True)
+    # The layer above reads it, in one place: nbgrader running, or SOMABOT_FAST.
+    from somabot.grading.notebook import fast_runs
+
+    assert fast_runs()
+    monkeypatch.delenv("NBGRADER_EXECUTION")
+    assert fast_runs()
+    monkeypatch.delenv("SOMABOT_FAST")
+    assert not fast_runs()
     assert len(fast.log.times) < len(normal.log.times) / 2
     assert fast.ok and [e.kind for e in fast.events] == [e.kind for e in normal.events]
     assert np.allclose(fast.final["cube"].position, normal.final["cube"].position, atol=1e-6)

@@ -12,7 +12,7 @@ that is no longer squeezed for :data:`LOST_CONTACT_S`, or shifts more than
 the line being executed and the part). At each ``OPEN`` the held parts are *released*;
 a part that ends more than :data:`PLACE_TOLERANCE_MM` from where it was released is
 **misplaced**, and a part never grasped that ends more than that from its start was
-**disturbed**; both name the moment the part first strayed that far and the line then
+**disturbed**; both name the moment the part strayed that far for good and the line then
 being executed. ``CLOSE`` holding nothing is a **missed** grasp; the arm touching the
 table or a fixture is a **collision** (once per body, obstacle and line). :attr:`RunResult.ok` is
 true only if none of these happened.
@@ -328,8 +328,8 @@ class _GraspMonitor:
         self.lost_since: dict[str, float] = {}
         self.released: dict[str, tuple[np.ndarray, int]] = {}  # part -> (position mm, line)
         self.start = {n: d.xpos[b] * 1000 for n, b in ids.parts.items()}
-        # part -> (time, line, statement) when it first strayed more than
-        # PLACE_TOLERANCE_MM from where it was left (its start, or its last release)
+        # part -> (time, line, statement) when it strayed more than PLACE_TOLERANCE_MM
+        # from where it was left (its start, or its last release)
         self.strayed: dict[str, tuple[float, int, str]] = {}
 
     def _add(self, kind: EventKind, t: float, line: int, part: str, text: str) -> None:
@@ -382,11 +382,15 @@ class _GraspMonitor:
         return self.released[p][0] if p in self.released else self.start[p]
 
     def _watch_strays(self, t: float, seg) -> None:
+        """Note when each part not held strays from where it was left; one back within
+        tolerance has not strayed (the moment kept is when it left for good)."""
         for p, b in self.ids.parts.items():
-            if p in self.held or p in self.strayed:
+            if p in self.held:
                 continue
             if np.linalg.norm(self.d.xpos[b] * 1000 - self._left_at(p)) > PLACE_TOLERANCE_MM:
-                self.strayed[p] = (t, seg.line, seg.text)
+                self.strayed.setdefault(p, (t, seg.line, seg.text))
+            else:
+                self.strayed.pop(p, None)
 
     def finish(self, t_end: float, last, final: dict[str, PartPose]) -> None:
         """Where the parts ended against where they were left (or started); ``last`` is
