@@ -176,9 +176,10 @@ class CheckpointCheck:
 
 def _standing(result: RunResult, cp: Checkpoint) -> tuple[float, float]:
     """From when to when the piece should stand at checkpoint ``cp``: the end of its
-    ``OPEN``, and the start of the next ``CLOSE`` that grasped it (or the run's end)."""
+    ``OPEN``, and the start of the next ``CLOSE`` that grasped it (or the run's end);
+    never, for a line the program did not run."""
     segments = result.trajectory.segments
-    start = next(s.t1 for s in segments if s.line == cp.line)
+    start = next((s.t1 for s in segments if s.line == cp.line), np.inf)
     closes = [s.t0 for e in result.events if e.kind == EventKind.GRASP and e.part == cp.part
               for s in segments if s.line == e.line and s.kind == "close" and s.t0 >= start]
     return start, min(closes, default=np.inf)
