@@ -10,7 +10,8 @@
   was written for (for ``somabot run FILE --scene FILE``).
 * ``simulate FIGURE --json``: ``{"figure", "success", "pieces": [{"piece",
   "position_error_mm", "angle_error_deg", "ok"}], "failed_step", "sim_seconds",
-  "wall_seconds", "peak_torque_nm": {joint: N m}}``; exit 1 when the assembly failed.
+  "wall_seconds", "peak_torque_nm": {joint: N m}, "checkpoints"}``; exit 1 when the
+  assembly failed. ``SOMABOT_FAST`` set: fewer frames recorded (the checks the same).
 * ``demo``: plan and simulate the cube, write the HTML report, print a summary.
 """
 
@@ -200,6 +201,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _simulate(args, figure: str, seed=None):
+    from somabot.grading.notebook import fast_runs
     from somabot.pipeline.execute import simulate
     from somabot.sim.run import Perturbation
 
@@ -215,7 +217,7 @@ def _simulate(args, figure: str, seed=None):
     perturb = Perturbation() if seed is not None else None
     live = LiveProgress(ap.sequence, sys.stderr, enabled=not getattr(args, "json", False))
     try:
-        run = simulate(ap, seed=seed, perturb=perturb, progress=live)
+        run = simulate(ap, seed=seed, perturb=perturb, progress=live, fast=fast_runs())
     finally:
         live.done()
     _progress(f"simulated {run.result.sim_seconds:.0f} s in {run.wall_seconds:.1f} s")
