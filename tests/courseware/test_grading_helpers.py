@@ -508,6 +508,7 @@ def test_runner_lines_the_referee_cannot_parse_are_skipped():
     assert _events(data) == ([{"setup": "ok"}, {"done": True}], 3)
 
 
+@pytest.mark.slow  # two nbgrader autograde runs of a course
 def test_grading_refuses_without_the_sandbox_unless_told_unsafe(tmp_path):
     """No bubblewrap: autograde stops with the reason; with unsafe it grades, and the
     feedback says the answers ran without the sandbox."""

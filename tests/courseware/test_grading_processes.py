@@ -37,6 +37,7 @@ def _grading_process_problem(env: dict[str, str]) -> str:
     return proc.stdout.strip()
 
 
+@pytest.mark.slow  # two fresh interpreters, each starting a fork server with nbgrader
 @pytest.mark.skipif(shutil.which("bwrap") is None, reason="bubblewrap is not installed")
 def test_a_grading_process_answers_for_the_sandbox_it_would_run():
     """With bubblewrap the grading process can grade; without it on PATH the answer is
