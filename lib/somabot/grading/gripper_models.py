@@ -157,6 +157,22 @@ OTHER_GRIPPER = GripperModel(grasps=(("D", "Z"), ("E", "Y"), ("H", "X")),
                              roll_sense=-1, horizontal_axis=-1)
 
 
+def case_model(case: dict) -> GripperModel:
+    """The gripper a grading case is asked of (the paper's when the case names none)."""
+    return GripperModel.from_plain(case["model"]) if "model" in case else PAPER_MODEL
+
+
+def of_gripper(model: GripperModel) -> str:
+    """What a message adds to name a gripper other than the paper's ('' for the paper's)."""
+    return "" if model.is_paper else f" of the gripper with {model.describe()}"
+
+
+def shown_model(case: dict) -> dict:
+    """What a case shows the student of its gripper ({} for the paper's)."""
+    model = case_model(case)
+    return {} if model.is_paper else model.shown()
+
+
 def codes_cost(codes: list[str], model: GripperModel = PAPER_MODEL) -> float:
     """The cost of the model's codes: the same motions as the paper's spellings."""
     return routes.DEFAULT_COST.route_cost([model.paper_spelling(c) for c in codes])

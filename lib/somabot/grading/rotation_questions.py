@@ -31,7 +31,10 @@ from somabot.grading.gripper_models import (
     OTHER_GRIPPER,
     PAPER_MODEL,
     GripperModel,
+    case_model,
+    of_gripper,
     random_model,
+    shown_model,
 )
 from somabot.grading.views import Uses
 from somabot.rotation import table1
@@ -171,18 +174,12 @@ def _code_case(code: str, model: GripperModel = PAPER_MODEL) -> dict:
     return {"code": code, "model": model.to_plain()}
 
 
-def _model_of(case: dict) -> GripperModel:
-    return GripperModel.from_plain(case["model"])
-
-
 def _describe_code(case: dict) -> str:
-    model = _model_of(case)
-    return f"code {case['code']}" + ("" if model.is_paper else
-                                     f" of the gripper with {model.describe()}")
+    return f"code {case['code']}{of_gripper(case_model(case))}"
 
 
 def _check_code(got, case) -> str | None:
-    code, model = case["code"], _model_of(case)
+    code, model = case["code"], case_model(case)
     where = _describe_code(case)
     if not is_int_matrix(got, 3, 3):
         return f"for {where} you returned {shape_of(got)}; a rotation is a 3x3 matrix of integers"
@@ -213,11 +210,6 @@ def _code_hidden(rng: random.Random) -> list[dict]:
     return [_code_case(c, model) for c in codes]
 
 
-def _code_shows(case: dict) -> dict:
-    model = _model_of(case)
-    return {} if model.is_paper else model.shown()
-
-
 #: A roll alone, a pitch alone, a pitch and a roll together (the order tells), each grasp,
 #: a roll the other way round and a half roll about the horizontal gripper's axis.
 CODE_VISIBLE = ("ZZ1", "ZX0", "YX1", "XZ-", "XX2")
@@ -236,7 +228,7 @@ function_question(
     visible=_code_visible,
     hidden=_code_hidden,
     arguments=("code",),
-    shows=_code_shows,
+    shows=shown_model,
     uses=Uses((_NUMPY, "from somabot.rotation import gripper"),
               {"somabot.rotation.gripper": ("GRASPS", "AXES", "ROLLS", "quarter_turn")}))
 

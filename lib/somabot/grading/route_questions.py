@@ -24,8 +24,11 @@ from somabot.grading.gripper_models import (
     OTHER_GRIPPER,
     PAPER_MODEL,
     GripperModel,
+    case_model,
     codes_cost,
+    of_gripper,
     random_model,
+    shown_model,
 )
 from somabot.grading.views import Uses
 from somabot.rotation import gripper, routes, table1
@@ -150,13 +153,6 @@ GRIPPER_TABLES = Uses((_NUMPY, "from somabot.rotation import gripper"),
                       {"somabot.rotation.gripper": ("GRASPS", "AXES", "ROLLS")})
 
 
-def _case_model(case: dict) -> GripperModel:
-    return GripperModel.from_plain(case["model"]) if "model" in case else PAPER_MODEL
-
-
-def _model_shows(case: dict) -> dict:
-    model = _case_model(case)
-    return {} if model.is_paper else model.shown()
 
 
 def _cost_breakdown(code: str, model: GripperModel = PAPER_MODEL) -> str:
@@ -174,13 +170,11 @@ def _cost_breakdown(code: str, model: GripperModel = PAPER_MODEL) -> str:
 
 
 def _describe_cost(case: dict) -> str:
-    model = _case_model(case)
-    return f"the codes {case['codes']}" + ("" if model.is_paper else
-                                           f" of the gripper with {model.describe()}")
+    return f"the codes {case['codes']}{of_gripper(case_model(case))}"
 
 
 def _check_cost(got, case) -> str | None:
-    codes, model = case["codes"], _case_model(case)
+    codes, model = case["codes"], case_model(case)
     expected = codes_cost(codes, model)
     where = _describe_cost(case)
     if type(got) not in (int, float) or not math.isfinite(got):
@@ -227,7 +221,7 @@ function_question(
     visible=_cost_visible,
     hidden=_cost_hidden,
     arguments=("codes",),
-    shows=_model_shows,
+    shows=shown_model,
     uses=GRIPPER_TABLES)
 
 
@@ -260,5 +254,5 @@ function_question(
     visible=lambda: kept_visible("rotation.best_route"),
     hidden=_best_hidden,
     arguments=("table", "from", "to"),
-    shows=_model_shows,
+    shows=shown_model,
     uses=GRIPPER_TABLES)
