@@ -19,11 +19,12 @@ projected time for a class of 300 on clusters of 2, 8, 32 and 128 workers:
     T(N) ~ start-up + max(ceil(300 / N) x grading cost, 300 x writing cost)
 
 (the workers grade ceil(300/N) rounds; the one writer records every submission).
-Beside each wall time it prints the core-seconds the machine was busy (``/proc/stat``):
-the parallel run's work spread over every core bounds its time from below, so a
-speed-up short of that bound is lost to idle cores (start-up, the last submissions),
-and the rest of the gap to ``N`` x to the extra work (the writer and the scheduler beside
-the workers, on the same cores).
+Beside each wall time it prints the core-seconds the machine worked (``/proc/stat``)
+and those its hypervisor stole (a virtual machine's cores are shared with other
+guests): the parallel run's work spread over the cores the host left it bounds its time
+from below, so a speed-up short of that bound is lost to idle cores (start-up, the last
+submissions), and the rest of the gap to ``N`` x to the extra work (the writer beside
+the workers, on the same cores) and to the stolen time.
 On a shared machine the other users' load weighs on the wall times: the load average
 is printed beside each run.
 """
@@ -96,14 +97,16 @@ def _course(root: Path, students: int, never_ending: int) -> Path:
     return course
 
 
-def _busy() -> float:
-    """Core-seconds the whole machine has spent busy so far (``/proc/stat``: every CPU
-    state but idle and iowait), to tell a run held back by its cores from one that
-    leaves them idle."""
+def _busy() -> tuple[float, float]:
+    """Core-seconds the whole machine has worked so far, and those the hypervisor has
+    stolen (``/proc/stat``: user, nice, system, irq and softirq; steal). A virtual
+    machine's cores are not all its own: time stolen while a run wanted its cores
+    is time that run did not get."""
     with open("/proc/stat", encoding="ascii") as f:
         fields = [int(v) for v in f.readline().split()[1:]]
-    idle = fields[3] + (fields[4] if len(fields) > 4 else 0)
-    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK")
+    tick = os.sysconf("SC_CLK_TCK")
+    work = fields[0] + fields[1] + fields[2] + fields[5] + fields[6]
+    return work / tick, (fields[7] if len(fields) > 7 else 0) / tick
 
 
 def _scores(course: Path) -> dict[str, float]:
@@ -144,12 +147,13 @@ def main() -> None:
                     parallel_times.append(time.perf_counter() - began)
                     reports.append(json.loads(proc.stdout))
                     parallel = course
-                wall, cpu = time.perf_counter() - began, _busy() - busy
-                (serial_cpu if side == "serial" else parallel_cpu).append(cpu)
-                print(f"  run {r + 1} {side:8s} {wall:6.1f} s, machine busy {cpu:6.1f} "
+                wall = time.perf_counter() - began
+                cpu, stolen = (b - a for a, b in zip(busy, _busy()))
+                (serial_cpu if side == "serial" else parallel_cpu).append((cpu, stolen, wall))
+                print(f"  run {r + 1} {side:8s} {wall:6.1f} s, machine worked {cpu:6.1f} "
                       f"core-s ({cpu / wall / os.cpu_count():4.0%} of its "
-                      f"{os.cpu_count()} cores; load average {os.getloadavg()[0]:.1f})",
-                      flush=True)
+                      f"{os.cpu_count()} cores), {stolen:5.1f} core-s stolen by the host; "
+                      f"load average {os.getloadavg()[0]:.1f}", flush=True)
             same = _scores(serial) == _scores(parallel)
             graded = [s for s in reports[-1]["students"] if s["status"] == "graded"]
             if len(graded) != n or not same:
@@ -172,12 +176,17 @@ def main() -> None:
           f"{t_serial / n:5.2f} s per submission")
     print(f"  somabot course autograde --workers {args.workers}  {t_parallel:7.1f} s   "
           f"{t_parallel / n:5.2f} s per submission")
-    print(f"  speed-up                              {t_serial / t_parallel:7.2f} x")
-    c_serial, c_parallel = statistics.median(serial_cpu), statistics.median(parallel_cpu)
-    bound = t_serial / max(c_parallel / os.cpu_count(), t_serial / args.workers)
-    print(f"  machine busy: serial {c_serial:.1f} core-s, parallel {c_parallel:.1f} core-s: "
-          f"with that work on {os.cpu_count()} cores, the speed-up can be at most "
-          f"{bound:.2f} x")
+    pairs = ", ".join(f"{a / b:.2f} x" for a, b in zip(serial_times, parallel_times))
+    print(f"  speed-up                              {t_serial / t_parallel:7.2f} x"
+          f"   (pair by pair: {pairs})")
+    c_serial = statistics.median(c for c, _, _ in serial_cpu)
+    c_parallel = statistics.median(c for c, _, _ in parallel_cpu)
+    # the cores the host left the parallel run: its two, less what it stole meanwhile
+    left = statistics.median(os.cpu_count() - st / w for _, st, w in parallel_cpu)
+    bound = t_serial / max(c_parallel / left, t_serial / args.workers)
+    print(f"  machine worked: serial {c_serial:.1f} core-s, parallel {c_parallel:.1f} "
+          f"core-s; the host left the parallel run {left:.2f} of {os.cpu_count()} cores: "
+          f"with that work on those cores the speed-up can be at most {bound:.2f} x")
     print(f"measured cost of one submission: {grading:.2f} s grading on a worker, "
           f"{writing:.3f} s in the writer; start-up {startup:.1f} s")
     print(f"projected for 300 students (serial nbgrader: {300 * t_serial / n / 60:.1f} min):")

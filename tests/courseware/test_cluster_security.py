@@ -1,15 +1,19 @@
 """The class-grading cluster admits only its own processes.
 
-A local cluster as ``somabot course autograde`` starts it; another process -- without
-the run's credentials, as a student with a terminal on the grading machine would be --
-finds every port the cluster's processes listen on (``/proc/net/tcp``, as the student
-would) and tries each: Dask's protocol in plain TCP, Dask over TLS with credentials of
-its own, and HTTP. None of it gets in, and no port serves a dashboard or any page
-(distributed's ``/sitemap.json``, always there, lists no route but itself).
+A local cluster as ``somabot course autograde`` starts it: its scheduler and workers
+live in the grading process and speak in-process, so Dask listens on no TCP port.
+Another process -- as a student with a terminal on the grading machine would be -- finds
+every port the cluster's process listens on (``/proc/net/tcp``, as the student would:
+only distributed's HTTP servers) and tries each: Dask's protocol in plain TCP, Dask over
+TLS with credentials of its own, and HTTP. None of it gets in, and no port serves a
+dashboard or any page (distributed's ``/sitemap.json``, always there, lists no route
+but itself).
 """
 
 from __future__ import annotations
 
+import contextlib
+import ipaddress
 import json
 import os
 import subprocess
@@ -119,15 +123,15 @@ def test_a_process_without_the_runs_credentials_cannot_connect():
     # the book tests' HTTP server) are not the cluster's
     before = _listening_ports(_descendants(os.getpid()) | {os.getpid()})
     with cluster_client(2, None) as client:
-        assert client.scheduler.address.startswith("tls://127.0.0.1:")
+        assert client.scheduler.address.startswith("inproc://")
         info = client.scheduler_info()
         assert len(info["workers"]) == 2
-        assert all(w.startswith("tls://127.0.0.1:") for w in info["workers"])
-        # the run itself works over its TLS
+        assert all(w.startswith("inproc://") for w in info["workers"])
+        # the run itself works, in-process
         assert client.submit(sum, [1, 2], pure=False).result() == 3
         ports = _listening_ports(_descendants(os.getpid()) | {os.getpid()}) - before
-        # the scheduler, two nannies, two workers, and each one's (empty) HTTP server
-        assert len(ports) >= 5, ports
+        # the scheduler's and the workers' (empty) HTTP servers, nothing else
+        assert 1 <= len(ports) <= 3, ports
         assert 8787 not in ports
         for line in _attack(sorted(ports)):
             assert line.split()[2] == "refused:", line
@@ -135,3 +139,35 @@ def test_a_process_without_the_runs_credentials_cannot_connect():
             for path in ("/", "/status", "/health", "/json/identity.json",
                          "/info/main/workers.html", "/metrics", "/sitemap.json"):
                 assert _http(port, path) != 200, (port, path)
+
+
+def test_the_cluster_listens_on_loopback_only():
+    """Even the empty HTTP servers are out of reach of other machines."""
+    before = _listening_addresses(os.getpid())
+    with cluster_client(1, None):
+        mine = _listening_addresses(os.getpid()) - before
+    assert mine and all(host in ("127.0.0.1", "::1") for host, _ in mine), mine
+
+
+def _listening_addresses(pid: int) -> set[tuple[str, int]]:
+    """(host, port) of the TCP sockets ``pid`` listens on, IPv4 and IPv6."""
+    inodes = set()
+    for fd in os.listdir(f"/proc/{pid}/fd"):
+        with contextlib.suppress(OSError):
+            target = os.readlink(f"/proc/{pid}/fd/{fd}")
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
+    found = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        for line in Path(table).read_text().splitlines()[1:]:
+            fields = line.split()
+            if fields[3] == "0A" and fields[9] in inodes:
+                host, port = fields[1].split(":")
+                found.add((_host(host), int(port, 16)))
+    return found
+
+
+def _host(hexed: str) -> str:
+    """/proc/net/tcp's address: 32-bit words in host (little-endian) order."""
+    raw = b"".join(bytes.fromhex(hexed[k:k + 8])[::-1] for k in range(0, len(hexed), 8))
+    return str(ipaddress.ip_address(raw))

@@ -620,8 +620,10 @@ def test_a_class_graded_by_root_on_dask_holds(hub):
     attempts = [json.loads(line) for line in said.splitlines() if line.startswith("{")]
     assert attempts, scan_err[-2000:]
 
-    # xavier tried every port of the cluster while it ran, and got in nowhere
-    assert len(cluster) >= 5, cluster
+    # xavier tried every port of the grading process while it ran (its scheduler and
+    # workers speak in-process: only distributed's empty HTTP servers listen), and got
+    # in nowhere
+    assert cluster, cluster
     while_up = {(a["port"], a["how"]) for a in attempts if a["at"] < ended}
     assert {(p, how) for p in cluster for how in ("tcp", "tls")} <= while_up, (cluster, attempts)
     assert not [a for a in attempts if not a["said"].startswith("refused")], attempts

@@ -4,8 +4,8 @@
 on one SQLite gradebook end in "database is locked". Here the work is split where the
 gradebook is touched:
 
-* **workers** (:mod:`somabot.grading.cluster`: a local cluster on 127.0.0.1 over TLS
-  with credentials made for the run, or an existing one) grade each submission in a
+* **workers** (:mod:`somabot.grading.cluster`: a local cluster inside this process,
+  which listens on no port, or an existing one over TLS) grade each submission in a
   process of its own (:mod:`somabot.grading.task`): nbgrader's sanitize steps and the
   sandboxed referee, reading a snapshot of the gradebook; they need no access to the
   course directory and cannot write the gradebook;
@@ -38,7 +38,7 @@ from somabot.errors import InputError
 from somabot.grading import class_report as cr
 from somabot.grading.cluster import ExternalCluster, InBackground, cluster_client, ready_workers
 from somabot.grading.course import Course, Submission, check_course_dir
-from somabot.grading.task import grade_submission, stop_grading
+from somabot.grading.task import grade_submission, start_grading_processes, stop_grading
 
 #: Default bound on grading one submission on a worker, in seconds.
 DEFAULT_TIMEOUT = 1200.0
@@ -53,6 +53,8 @@ def grade_class(course_dir, assignment: str, *, workers: int | None = None,
     """Grade every collected submission of ``assignment`` (see the module doc)."""
     began = time.perf_counter()
     check_course_dir(course_dir)
+    if external is None:  # its imports take seconds: they run while the course is read
+        start_grading_processes()
     course = Course(course_dir, assignment, options=_options(unsafe, seed))
     run_seed = course.config.get("SandboxReferee", {}).get("seed")
     if run_seed is None:

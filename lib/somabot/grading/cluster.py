@@ -1,32 +1,37 @@
 """The Dask cluster a class is graded on, open only to its own processes.
 
-**A local cluster** (the default): a scheduler and one worker process per core on
-127.0.0.1, speaking **TLS with credentials made for this run** --
-``distributed.security.Security.temporary()``: a new certificate authority and
-certificate, held in memory and handed by the driver to the processes it starts, never
-written to disk. The scheduler, the nannies and the workers require a client
-certificate signed by that authority, so another local user (a student with a terminal
-on the same machine) who finds their ports cannot connect, let alone run code as the
-instructor. distributed always opens an HTTP port per process; with no routes
-configured (``distributed.scheduler.http.routes`` and ``distributed.worker.http.routes``
-empty) it serves nothing, so there is no dashboard unless it is asked for.
+**A local cluster** (the default): a scheduler and one worker per core *in this
+process*, speaking to each other in-process (``inproc://``): Dask listens on no TCP port
+at all, so another local user (a student with a terminal on the same machine) has
+nothing to connect to, let alone run code as the instructor. The workers are threads
+that wait; each submission is graded in a process of its own
+(:mod:`somabot.grading.task`), forked from one fork server that imports what grading
+needs once. Worker processes would each import distributed, start a fork server of
+their own and talk TLS to the scheduler: seconds of start-up and core-seconds of work
+that compete with the grading on the same cores, for no isolation the grading process
+does not already give. distributed still opens an HTTP server for the scheduler and
+each worker; they listen on 127.0.0.1 and, with no routes configured
+(``distributed.scheduler.http.routes`` and ``distributed.worker.http.routes`` empty),
+serve nothing, so there is no dashboard unless it is asked for.
 
 **An existing cluster**, by its scheduler's address: ``tls://`` with the instructor's
 credentials (``tls_ca_file``, ``tls_cert``, ``tls_key``: the files the cluster's
 scheduler and workers were started with, as ``dask scheduler --tls-ca-file ...`` takes
 them), or dask's own ``distributed.comm.tls`` configuration. A plain ``tcp://``
 scheduler is refused unless ``insecure`` is asked for: anyone who can reach it can run
-code on its workers.
+code on its workers. Its workers must not be daemonic processes
+(``distributed.worker.daemon: false``): each submission is graded in a process of its
+own, which a daemonic process cannot start.
 
-Workers must not be daemonic processes (``distributed.worker.daemon: false``): each
-submission is graded in a process of its own, which a daemonic process cannot start.
+Either way a worker takes a submission only when it has a free thread
+(``distributed.scheduler.worker-saturation`` 1.0): a submission queued behind one that
+runs to its time limit would otherwise wait there while another worker is idle.
 """
 
 from __future__ import annotations
 
 import contextlib
 import logging
-import multiprocessing
 import os
 import threading
 from collections.abc import Iterator
@@ -39,16 +44,10 @@ class ClassGradingError(SomabotError):
     """The class could not be graded at all (not one submission's failure)."""
 
 
-#: What a worker imports to grade: loaded once by the local cluster's fork server, so
-#: its workers start with them (nbgrader and nbconvert alone take seconds to import).
-WORKER_MODULES = ("distributed", "numpy", "nbformat", "nbconvert.exporters",
-                  "nbgrader.preprocessors", "nbgrader.api", "somabot.grading.task")
-
 #: dask settings of the local cluster (and of the driver's side of any cluster).
 LOCAL_SETTINGS = {
     "distributed.scheduler.allowed-failures": 1,  # a task whose worker died: once more
-    "distributed.worker.multiprocessing-method": "forkserver",
-    "distributed.worker.daemon": False,  # a worker starts a grading process per submission
+    "distributed.scheduler.worker-saturation": 1.0,  # no task queued behind a long one
     "distributed.scheduler.http.routes": (),  # no dashboard, no /info, no /json
     "distributed.worker.http.routes": (),
     "distributed.admin.system-monitor.gil.enabled": False,
@@ -125,31 +124,20 @@ def cluster_client(workers: int | None, external: ExternalCluster | None) -> Ite
 
 def _local_client(workers: int | None) -> Iterator:
     from distributed import Client, LocalCluster
-    from distributed.security import Security
 
-    _preload_forkserver()
-    security = Security.temporary()
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=True, host="127.0.0.1", protocol="tls://",
-                           security=security, dashboard_address="127.0.0.1:0",
+                           processes=False, dashboard_address="127.0.0.1:0",
                            worker_dashboard_address="127.0.0.1:0",
                            scheduler_kwargs={"dashboard": False},
                            silence_logs=logging.ERROR)
     try:
-        client = Client(cluster, security=security)
+        client = Client(cluster)
         try:
             yield client
         finally:
             client.close()
     finally:
         cluster.close()
-
-
-def _preload_forkserver() -> None:
-    from distributed.utils import get_mp_context
-
-    get_mp_context()  # distributed sets its own preload list once; ours replaces it
-    multiprocessing.get_context("forkserver").set_forkserver_preload(list(WORKER_MODULES))
 
 
 def ready_workers(client, external: ExternalCluster | None, *, unsafe: bool) -> int:
@@ -166,7 +154,7 @@ def ready_workers(client, external: ExternalCluster | None, *, unsafe: bool) -> 
             raise InputError(f"the Dask scheduler at {external.address} has no workers "
                              "(none joined within 60 s)") from None
     for check, args in ((can_fork_grading_processes, ()),
-                        (grading_process_problem, (not unsafe,))):
+                        (_without_blocking, (grading_process_problem, not unsafe))):
         problems = {why for why in client.run(check, *args).values() if why}
         if problems:
             hint = "" if unsafe or check is can_fork_grading_processes else \
@@ -174,6 +162,15 @@ def ready_workers(client, external: ExternalCluster | None, *, unsafe: bool) -> 
             raise ClassGradingError(f"the Dask workers cannot grade: "
                                     f"{'; '.join(sorted(problems))}{hint}")
     return len(client.scheduler_info().get("workers", {}))
+
+
+async def _without_blocking(check, *args):
+    """``check(*args)`` in a thread: run on a worker's event loop (``Client.run`` awaits a
+    coroutine function there), a check that waits seconds for a fork server to start
+    would stop the worker's heartbeats -- and a local cluster's scheduler -- meanwhile."""
+    import asyncio
+
+    return await asyncio.to_thread(check, *args)
 
 
 class InBackground:

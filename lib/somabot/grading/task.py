@@ -55,6 +55,15 @@ def _context():
     return ctx
 
 
+def start_grading_processes() -> None:
+    """Start this process's fork server now (its imports take seconds), so that the
+    first submission does not wait for it."""
+    from multiprocessing import forkserver
+
+    _context()
+    forkserver.ensure_running()
+
+
 def can_fork_grading_processes() -> str | None:
     """Why this process (a Dask worker) cannot start grading processes, or ``None``."""
     if multiprocessing.current_process().daemon:
