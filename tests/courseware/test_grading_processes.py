@@ -3,10 +3,12 @@ sandbox starts, asked in a process forked as the grading processes are."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -47,3 +49,59 @@ def test_a_grading_process_answers_for_the_sandbox_it_would_run():
     bare = os.path.join(os.path.dirname(sys.executable))  # python, but no bwrap
     said = _grading_process_problem(dict(env, PATH=bare))
     assert said == "'bubblewrap is not installed (apt-get install bubblewrap)' None"
+
+
+def _imported_when_grading() -> set[str]:
+    """The somabot modules the questions (and the grading modules they lean on) import
+    inside their functions, read from their source; ``somabot.viz`` left out (pictures
+    for a student's screen, never drawn while nbgrader runs)."""
+    import ast
+    import importlib
+
+    from somabot.grading.catalogue import UNITS
+
+    todo = [m for unit in UNITS.values() for m in unit]
+    seen, found = set(todo), set()
+    while todo:
+        source = importlib.util.find_spec(todo.pop()).origin
+        tree = ast.parse(Path(source).read_text(encoding="utf-8"))
+        for func in ast.walk(tree):
+            if not isinstance(func, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for node in ast.walk(func):
+                if isinstance(node, ast.ImportFrom) and (node.module or "").startswith(
+                        "somabot") and not node.module.startswith("somabot.viz"):
+                    found.add(node.module)
+                    found |= {f"{node.module}.{a.name}" for a in node.names
+                              if _is_module(f"{node.module}.{a.name}")}
+        for name in sorted(found - seen):
+            seen.add(name)
+            if name.startswith("somabot.grading."):
+                todo.append(name)
+    return found
+
+
+def _is_module(name: str) -> bool:
+    try:
+        return importlib.util.find_spec(name) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def test_the_fork_server_imports_what_grading_imports_late():
+    """Every module a question imports only when it grades is imported by the fork
+    server's preload: a grading process forked from it would otherwise import it again,
+    each submission (0.1-0.2 s of work each, measured)."""
+    from somabot.grading import task
+
+    code = ("import importlib, sys\nfrom somabot.grading.task import PRELOAD\n"
+            "for m in PRELOAD: importlib.import_module(m)\nprint('\\n'.join(sys.modules))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    loaded = set(proc.stdout.split())
+    late = _imported_when_grading()
+    assert late, "no function-level imports found: the reader is broken"
+    assert late <= loaded, sorted(late - loaded)
+    assert "sqlalchemy.dialects.sqlite" in loaded
+    assert "somabot.grading.preload" in task.PRELOAD
