@@ -222,14 +222,14 @@ def test_the_files_values_are_the_manuals_and_the_workcells():
     assert m.site("tcp").pos * 1000 == pytest.approx((K.TCP, 0, 0))
     assert m.site("fingertips").pos * 1000 == pytest.approx((K.D5, 0, 0))
     for j in M.FINGER_JOINTS:
-        assert tuple(m.joint(j).range * 2000) == pytest.approx((0, K.GRIPPER_MAX))
-    assert tuple(m.actuator("gripper").ctrlrange * 1000) == pytest.approx((0, K.GRIPPER_MAX))
+        assert tuple(m.joint(j).range * 2000) == pytest.approx((0, workcell.SPREAD_MM))
+    assert tuple(m.actuator("gripper").ctrlrange * 1000) == pytest.approx((0, workcell.SPREAD_MM))
     key = m.key("home")
     home = np.radians(workcell.HOME)
     assert np.allclose(key.qpos[:5], home, atol=1e-5) and np.allclose(key.ctrl[:5], home,
                                                                       atol=1e-5)
-    assert key.qpos[5:] * 2000 == pytest.approx((K.GRIPPER_MAX,) * 2)
-    assert key.ctrl[5] * 1000 == pytest.approx(K.GRIPPER_MAX)
+    assert key.qpos[5:] * 2000 == pytest.approx((workcell.SPREAD_MM,) * 2)
+    assert key.ctrl[5] * 1000 == pytest.approx(workcell.SPREAD_MM)
     cell = mujoco.MjModel.from_xml_path(str(M.WORKCELL_XML))
     table = cell.geom("table")
     lo, hi = (table.pos - table.size) * 1000, (table.pos + table.size) * 1000

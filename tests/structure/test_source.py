@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import ast
 
+import pytest
+
 from .test_imports import ROOT
 
 
@@ -136,33 +138,45 @@ def test_no_grading_module_is_longer_than_five_hundred_lines():
     assert found == []
 
 
-def _unit_aliases(sources) -> list[str]:
-    """Second names of the cube's edge: a module-level ``NAME = <x>.UNIT``, a read of it
-    through another module (``workspace.UNIT``), or one of its former names."""
+#: Second names a workcell number may keep, and why: the students' view of the arm.
+ALLOWED_ALIASES = {"robot/kinematics.py: GRIPPER_MAX = workcell.SPREAD_MM":
+                   "unit 1's answers may use kinematics.GRIPPER_MAX, not workcell"}
+
+
+def _aliases(sources, name: str, former: tuple[str, ...]) -> list[str]:
+    """Second names of the workcell's ``name``: a module-level ``NAME = <x>.name``, a
+    read of it through another module (``workspace.UNIT``), or one of its ``former``
+    names."""
     found = []
     for path, tree in sources:
         where = path.relative_to(ROOT)
         for node in tree.body:
             if isinstance(node, ast.Assign | ast.AnnAssign) and node.value is not None:
                 v = node.value
-                if (isinstance(v, ast.Attribute) and v.attr == "UNIT") or (
-                        isinstance(v, ast.Name) and v.id == "UNIT"):
-                    found.append(f"{where}:{node.lineno}: {ast.unparse(node)}")
+                if (isinstance(v, ast.Attribute) and v.attr == name) or (
+                        isinstance(v, ast.Name) and v.id == name):
+                    line = f"{where}: {ast.unparse(node)}"
+                    if line not in ALLOWED_ALIASES:
+                        found.append(f"{where}:{node.lineno}: {ast.unparse(node)}")
         for node in ast.walk(tree):
-            if (isinstance(node, ast.Attribute) and node.attr == "UNIT"
+            if (isinstance(node, ast.Attribute) and node.attr == name
                     and not (isinstance(node.value, ast.Name) and node.value.id == "workcell")):
                 found.append(f"{where}:{node.lineno}: {ast.unparse(node)}")
-            elif isinstance(node, ast.Name) and node.id in ("DEFAULT_UNIT_MM", "UNIT_MM"):
+            elif isinstance(node, ast.Name) and node.id in former:
                 found.append(f"{where}:{node.lineno}: {node.id}")
     return sorted(set(found))
 
 
-def test_the_unit_alias_rule_can_fail():
+def test_the_alias_rule_can_fail():
     tree = ast.parse("UNIT_MM = workcell.UNIT\nx = 2 * workspace.UNIT\ny = 3 * workcell.UNIT\n")
-    assert _unit_aliases([(ROOT / "m.py", tree)]) == [
+    assert _aliases([(ROOT / "m.py", tree)], "UNIT", ("UNIT_MM",)) == [
         "m.py:1: UNIT_MM", "m.py:1: UNIT_MM = workcell.UNIT", "m.py:2: workspace.UNIT"]
 
 
-def test_the_unit_cube_has_one_name():
-    # The edge of a unit cube is somabot.workcell.UNIT, used by that name everywhere.
-    assert _unit_aliases(_sources()) == []
+@pytest.mark.parametrize("name, former", [
+    ("UNIT", ("DEFAULT_UNIT_MM", "UNIT_MM")),  # the edge of a unit cube
+    ("SPREAD_MM", ("DEFAULT_SPREAD_MM",)),  # the gripper's largest opening
+])
+def test_a_workcell_number_has_one_name(name, former):
+    # Each is somabot.workcell.NAME, used by that name everywhere.
+    assert _aliases(_sources(), name, former) == []

@@ -7,7 +7,6 @@ import ast
 import pytest
 
 from somabot import workcell
-from somabot.assembly import grasp
 from somabot.pipeline import execute
 from somabot.robot import kinematics
 from somabot.sim import rotate, run, scene
@@ -45,7 +44,7 @@ def test_no_module_restates_a_workcell_number():
 
 def test_the_modules_use_the_workcell_values():
     assert scene.Scene().unit == workcell.UNIT
-    assert grasp.DEFAULT_SPREAD_MM == kinematics.GRIPPER_MAX == workcell.SPREAD_MM
+    assert kinematics.GRIPPER_MAX == workcell.SPREAD_MM
     assert (rotate.ANGLE_TOLERANCE_DEG, rotate.POSITION_TOLERANCE_MM) == (
         workcell.CODE_ANGLE_TOLERANCE_DEG, workcell.CODE_POSITION_TOLERANCE_MM)
     assert (execute.POSITION_TOLERANCE_MM, execute.ANGLE_TOLERANCE_DEG) == (2.0, 3.0)

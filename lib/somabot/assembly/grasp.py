@@ -32,10 +32,6 @@ from somabot.assembly.figures import Plan
 from somabot.assembly.pieces import Cell
 from somabot.errors import InputError
 
-#: The gripper's maximal spread (mm) of the work cell (the cube's edge is
-#: :data:`somabot.workcell.UNIT`).
-DEFAULT_SPREAD_MM = workcell.SPREAD_MM
-
 Square = tuple[int, int]
 BLANK = -1
 
@@ -104,7 +100,7 @@ class GraspScan:
         return "\n".join("".join(sym[int(v)] for v in row) for row in self.matrix)
 
 
-def max_run_length(unit: float = workcell.UNIT, spread: float = DEFAULT_SPREAD_MM) -> int:
+def max_run_length(unit: float = workcell.UNIT, spread: float = workcell.SPREAD_MM) -> int:
     """The longest run the gripper can span: the largest n with n x unit < spread."""
     if not (unit > 0 and spread > 0) or not np.isfinite(unit) or not np.isfinite(spread):
         raise InputError(f"unit and spread must be positive numbers (got {unit}, {spread})")
@@ -164,7 +160,7 @@ def candidate_runs(part_cells: Iterable[Cell], placed_cells: Iterable[Cell],
 
 def scan_grasp(part_cells: Iterable[Cell], placed_cells: Iterable[Cell] = (), *,
                part: str = "?", unit: float = workcell.UNIT,
-               spread: float = DEFAULT_SPREAD_MM) -> GraspScan:
+               spread: float = workcell.SPREAD_MM) -> GraspScan:
     """Scan one part's grasp positions given the cells of the parts placed before it."""
     part_cells = frozenset(part_cells)
     max_len = max_run_length(unit, spread)
@@ -213,7 +209,7 @@ def choose_grasp(candidates: Sequence[GraspCandidate], part_cells: Iterable[Cell
 
 
 def scan_plan(parts: Mapping[str, Iterable[Cell]] | Plan, sequence: Sequence[str], *,
-              unit: float = workcell.UNIT, spread: float = DEFAULT_SPREAD_MM
+              unit: float = workcell.UNIT, spread: float = workcell.SPREAD_MM
               ) -> list[GraspScan]:
     """The grasp scan of every part in ``sequence`` order, each after those before it."""
     if isinstance(parts, Plan):

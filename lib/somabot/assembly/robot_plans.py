@@ -30,7 +30,6 @@ import numpy as np
 from somabot.assembly.exact_cover import Solution, SomaProblem
 from somabot.assembly.figures import Figure, Plan, format_plan
 from somabot.assembly.grasp import (
-    DEFAULT_SPREAD_MM,
     GraspScan,
     has_grasp,
     max_run_length,
@@ -47,7 +46,7 @@ from somabot.assembly.order import (
 )
 from somabot.assembly.pieces import PIECE_LETTERS, Cell, Shape
 from somabot.errors import PlanError
-from somabot.workcell import UNIT
+from somabot.workcell import SPREAD_MM, UNIT
 
 #: Partial assemblies the exhaustive order search may visit (a Soma plan has at most 128).
 MAX_SEARCH_STATES = 20_000
@@ -77,7 +76,7 @@ def _may_be_buildable(parts: Mapping[str, Shape], graph: nx.DiGraph, max_len: in
 
 
 def robot_sequence(parts: Mapping[str, Shape] | Plan, *, unit: float = UNIT,
-                   spread: float = DEFAULT_SPREAD_MM,
+                   spread: float = SPREAD_MM,
                    max_states: int = MAX_SEARCH_STATES,
                    grasped: Callable[[str, set[Cell]], bool] | None = None
                    ) -> list[str] | None:
@@ -137,7 +136,7 @@ def robot_sequence(parts: Mapping[str, Shape] | Plan, *, unit: float = UNIT,
 
 
 def plan_order(plan: Plan, *, unit: float = UNIT,
-               spread: float = DEFAULT_SPREAD_MM) -> AssemblyOrder:
+               spread: float = SPREAD_MM) -> AssemblyOrder:
     """The paper's algorithm on a plan, choosing among terminal vertices so that the
     robot can support and grasp each part when such a sequence exists; otherwise the
     plain algorithm (lowest part first); also when the search is too large to finish."""
@@ -194,7 +193,7 @@ class PlanReport:
 
 
 def report_of(plan: Plan, sequence: Sequence[str], *, unit: float = UNIT,
-              spread: float = DEFAULT_SPREAD_MM) -> PlanReport:
+              spread: float = SPREAD_MM) -> PlanReport:
     """Placements, order, support and grasps of one plan in a given sequence.
 
     The sequence must list every part once, each after the parts below it
@@ -210,7 +209,7 @@ def report_of(plan: Plan, sequence: Sequence[str], *, unit: float = UNIT,
 
 
 def plan_report(plan: Plan, sequence: Sequence[str], *, unit: float = UNIT,
-                spread: float = DEFAULT_SPREAD_MM) -> dict:
+                spread: float = SPREAD_MM) -> dict:
     """:func:`report_of` as JSON: ``{"plan", "placements", "order", "hanging",
     "grasps"}``."""
     return report_of(plan, sequence, unit=unit, spread=spread).to_dict()
@@ -221,7 +220,7 @@ _MIRROR = {"A": "B", "B": "A"}
 
 
 def class_walk(problem: SomaProblem, *, unit: float = UNIT,
-               spread: float = DEFAULT_SPREAD_MM
+               spread: float = SPREAD_MM
                ) -> tuple[int, list[tuple[bytes, bytes, list[str] | None]]]:
     """Every solution of a figure once, with a robot sequence judged once per class of
     solutions under the symmetries that keep up up (module docstring): ``(unique,
@@ -266,7 +265,7 @@ def _assemblable(figure: Figure, unit: float, spread: float) -> tuple[dict, Solu
 
 
 def plan_figure(figure: Figure, *, unit: float = UNIT,
-                spread: float = DEFAULT_SPREAD_MM) -> dict:
+                spread: float = SPREAD_MM) -> dict:
     """Solve a figure and pick a robot-assemblable solution.
 
     Returns ``{"figure", "solutions", "unique", "assemblable_solutions", "unit_mm",
@@ -290,7 +289,7 @@ def plan_figure(figure: Figure, *, unit: float = UNIT,
 
 
 def count_assemblable(figure: Figure, *, unit: float = UNIT,
-                      spread: float = DEFAULT_SPREAD_MM) -> tuple[int, int]:
+                      spread: float = SPREAD_MM) -> tuple[int, int]:
     """(solutions, robot-assemblable solutions) of a figure, without raising: one walk,
     also when none is assemblable."""
     head, _ = _assemblable(figure, unit, spread)

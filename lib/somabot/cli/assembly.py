@@ -27,13 +27,13 @@ from somabot.assembly.figures import (
     load_figure,
     load_plan,
 )
-from somabot.assembly.grasp import DEFAULT_SPREAD_MM, GraspScan, scan_plan
+from somabot.assembly.grasp import GraspScan, scan_plan
 from somabot.assembly.order import hanging_parts
 from somabot.assembly.pieces import PIECE_LETTERS
 from somabot.assembly.robot_plans import placements_json, plan_order
 from somabot.cli.common import add_json_flag, emit, emit_refusal
 from somabot.errors import PlanError
-from somabot.workcell import UNIT
+from somabot.workcell import SPREAD_MM, UNIT
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -68,8 +68,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _add_gripper_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--unit", type=float, default=UNIT,
                    help=f"edge of a unit cube in mm ({UNIT:g})")
-    p.add_argument("--spread", type=float, default=DEFAULT_SPREAD_MM,
-                   help=f"the gripper's maximal spread in mm ({DEFAULT_SPREAD_MM:g})")
+    p.add_argument("--spread", type=float, default=SPREAD_MM,
+                   help=f"the gripper's maximal spread in mm ({SPREAD_MM:g})")
 
 
 def cmd_figures(args: argparse.Namespace) -> int:

@@ -22,7 +22,6 @@ import sys
 import time
 from pathlib import Path
 
-from somabot.assembly.grasp import DEFAULT_SPREAD_MM
 from somabot.cli.common import (
     add_json_flag,
     check_output,
@@ -33,7 +32,7 @@ from somabot.cli.common import (
 )
 from somabot.errors import InputError, NoBuildablePlan
 from somabot.progress import LiveProgress
-from somabot.workcell import UNIT
+from somabot.workcell import SPREAD_MM, UNIT
 
 #: Exit code when the simulation ran but the assembly failed its check.
 EXIT_FAILED = 1
@@ -55,8 +54,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--unit", type=float, default=UNIT,
                    help=f"edge of a unit cube in mm ({UNIT:g}; the robot program "
                         "needs the workcell's)")
-    p.add_argument("--spread", type=float, default=DEFAULT_SPREAD_MM,
-                   help=f"largest gripper opening in mm ({DEFAULT_SPREAD_MM:g})")
+    p.add_argument("--spread", type=float, default=SPREAD_MM,
+                   help=f"largest gripper opening in mm ({SPREAD_MM:g})")
     _add_as_drawn(p)
     add_json_flag(p)
     p.set_defaults(func=cmd_plan)
@@ -105,7 +104,7 @@ def scene_text(ap) -> str:
     return json.dumps({"comment": comment} | tray_scene(ap).to_dict(), indent=1) + "\n"
 
 
-def _assembly_plan(spec: str, unit: float = UNIT, spread: float = DEFAULT_SPREAD_MM,
+def _assembly_plan(spec: str, unit: float = UNIT, spread: float = SPREAD_MM,
                    as_drawn: bool = False):
     """A plan file is built as drawn, else turned (not with ``as_drawn``), or refused
     with every reason; a bare figure is solved (:func:`somabot.pipeline.plan.plan_of`)."""
@@ -133,7 +132,7 @@ def _no_plan(args: argparse.Namespace, exc) -> int:
 
 
 def _is_workcell(args) -> bool:
-    return (args.unit, args.spread) == (UNIT, DEFAULT_SPREAD_MM)
+    return (args.unit, args.spread) == (UNIT, SPREAD_MM)
 
 
 def _verdict(ap) -> str:

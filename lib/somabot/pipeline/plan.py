@@ -42,7 +42,6 @@ from somabot.assembly.pieces import PIECE_LETTERS, PIECES
 from somabot.errors import NoBuildablePlan, PlanError
 from somabot.pipeline import turns, workspace
 from somabot.pipeline.reorient import (
-    SPREAD_MM,
     PartRoute,
     is_supported,
     orientation_of,
@@ -52,7 +51,7 @@ from somabot.pipeline.reorient import (
 from somabot.pipeline.turns import Turn
 from somabot.rotation.objects import normalize
 from somabot.rotation.routes import DEFAULT_COST, CostModel
-from somabot.workcell import UNIT
+from somabot.workcell import SPREAD_MM, UNIT
 
 
 @cache

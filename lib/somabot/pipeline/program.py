@@ -56,7 +56,7 @@ from somabot.robot.motions import (
 from somabot.robot.rotate import wrist_angles
 from somabot.rotation.gripper import code_manipulation
 from somabot.rotation.objects import normalize
-from somabot.workcell import UNIT
+from somabot.workcell import SPREAD_MM, UNIT
 
 #: Extra height (mm) above everything for carrying a part.
 LIFT_MARGIN = 40.0
@@ -142,7 +142,7 @@ def opening(run_length: int) -> float:
     """The ``OPEN`` width (mm) just wide enough for a run of cubes: a fully open gripper
     (75 mm) would put its fingers two squares beyond a short run, where grasp scanning
     promised nothing (it only keeps the squares next to the run free)."""
-    return min(kinematics.GRIPPER_MAX, run_length * UNIT + FINGER_CLEARANCE)
+    return min(SPREAD_MM, run_length * UNIT + FINGER_CLEARANCE)
 
 
 def _transfer(w: _Writer, part: str, tcp_from, tcp_to, closing, safe_z: float,

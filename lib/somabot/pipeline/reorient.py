@@ -53,10 +53,9 @@ from somabot.rotation.table1 import apply
 
 Cell = tuple[int, int, int]
 
-#: Gripper: largest opening (mm) of the workcell, and so, with its unit cubes, the
-#: longest run of cubes the fingers can close across.
-SPREAD_MM = workcell.SPREAD_MM
-MAX_RUN = max_run_length(workcell.UNIT, SPREAD_MM)
+#: The longest run of cubes the fingers can close across (the workcell's spread and
+#: cube).
+MAX_RUN = max_run_length(workcell.UNIT, workcell.SPREAD_MM)
 #: The centre of mass must lie this far (in units) inside the footprint's hull.
 STABILITY_MARGIN = 0.05
 #: Largest lever (units) of a grip for a code that pitches or rolls the part sideways;

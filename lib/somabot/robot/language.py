@@ -35,7 +35,7 @@ from pathlib import Path
 from somabot.errors import ProgramError
 from somabot.files import read_user_text
 from somabot.robot import kinematics
-from somabot.workcell import HOME
+from somabot.workcell import HOME, SPREAD_MM
 
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 KINDS = ("XYZ", "JOINTS")
@@ -74,11 +74,11 @@ class Move:
 class Open:
     """Open the gripper to ``width`` mm between the pads (default fully)."""
 
-    width: float = kinematics.GRIPPER_MAX
+    width: float = SPREAD_MM
     line: int = 0
 
     def text(self) -> str:
-        return "OPEN" if self.width == kinematics.GRIPPER_MAX else f"OPEN {_fmt(self.width)}"
+        return "OPEN" if self.width == SPREAD_MM else f"OPEN {_fmt(self.width)}"
 
 
 @dataclass(frozen=True)
@@ -277,12 +277,12 @@ def _parse_open(word: str, words: list[str], lineno: int, text: str,
                 positions: dict[str, Position]) -> Open:
     if len(words) > 2:
         raise ProgramError(f"line {lineno}: OPEN takes at most a width in mm: {text!r}")
-    width = kinematics.GRIPPER_MAX
+    width = SPREAD_MM
     if len(words) == 2 and words[1].upper() != "GRIPPER":
         width = _number(words[1], "the opening", lineno, text)
-        if not 0 < width <= kinematics.GRIPPER_MAX:
+        if not 0 < width <= SPREAD_MM:
             raise ProgramError(
-                f"line {lineno}: the opening must be in 0..{kinematics.GRIPPER_MAX:g}"
+                f"line {lineno}: the opening must be in 0..{SPREAD_MM:g}"
                 f" mm, got {width:g}: {text!r}"
             )
     return Open(width, lineno)
@@ -369,7 +369,7 @@ class ProgramBuilder:
     def movel(self, name: str, duration: float | None = None):
         return self._add(Move(name, True, duration).text())
 
-    def open(self, width: float = kinematics.GRIPPER_MAX):
+    def open(self, width: float = SPREAD_MM):
         return self._add(Open(width).text())
 
     def close(self):

@@ -33,8 +33,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from somabot.errors import KinematicsError
-from somabot.robot import kinematics
 from somabot.robot.language import ProgramBuilder
+from somabot.workcell import SPREAD_MM
 
 #: Height (mm) above the pick and place points to come from and leave to.
 APPROACH = 60.0
@@ -85,7 +85,7 @@ def pick_and_place(
     carry: Sequence[Via],
     place: Via,
     leave: Sequence[Via],
-    opening: float = kinematics.GRIPPER_MAX,
+    opening: float = SPREAD_MM,
     hold: float | None = None,
     settle: float | None = None,
     released: Callable[[int], None] | None = None,

@@ -20,7 +20,7 @@ import numpy as np
 from somabot.errors import KinematicsError, ProgramError
 from somabot.robot import kinematics
 from somabot.robot.language import Close, Delay, Move, Open, Program
-from somabot.workcell import HOME
+from somabot.workcell import HOME, SPREAD_MM
 
 #: Peak joint speeds (deg/s) of the default MOVE duration: base, shoulder, elbow, pitch, roll.
 PEAK_JOINT_SPEED = np.array([80.0, 80.0, 80.0, 150.0, 180.0])
@@ -197,7 +197,7 @@ def trajectory_of(
     program: Program,
     *,
     start: tuple[float, ...] = HOME,
-    start_opening: float = kinematics.GRIPPER_MAX,
+    start_opening: float = SPREAD_MM,
     dt: float = 0.005,
     speed: float = 1.0,
 ) -> Trajectory:
