@@ -24,7 +24,10 @@ and those its hypervisor stole (a virtual machine's cores are shared with other
 guests): the parallel run's work spread over the cores the host left it bounds its time
 from below, so a speed-up short of that bound is lost to idle cores (start-up, the last
 submissions), and the rest of the gap to ``N`` x to the extra work (the writer beside
-the workers, on the same cores) and to the stolen time.
+the workers, on the same cores) and to the stolen time. Before and after the runs it
+measures how much work ``--workers`` CPU-bound processes at once get done against one
+alone: the ceiling of any speed-up on this machine (two virtual cores may share one
+physical core, its caches or its memory bandwidth).
 On a shared machine the other users' load weighs on the wall times: the load average
 is printed beside each run.
 """
@@ -109,6 +112,26 @@ def _busy() -> tuple[float, float]:
     return work / tick, (fields[7] if len(fields) > 7 else 0) / tick
 
 
+#: A fixed piece of CPU-bound Python, timed alone and as several copies at once.
+SPIN = "s = 0\nfor i in range(20_000_000):\n    s += i % 7\n"
+
+
+def _capacity(copies: int) -> float:
+    """How many cores' worth of work ``copies`` CPU-bound processes get done at once,
+    against one alone (fixed work, wall time): the ceiling of any speed-up with
+    ``copies`` workers on this machine. A virtual machine's cores may share a physical
+    core, its caches or its memory bandwidth with each other or with other guests."""
+    def wall(n: int) -> float:
+        began = time.perf_counter()
+        procs = [subprocess.Popen([sys.executable, "-c", SPIN]) for _ in range(n)]
+        for proc in procs:
+            proc.wait()
+        return time.perf_counter() - began
+
+    alone = min(wall(1) for _ in range(2))
+    return copies * alone / min(wall(copies) for _ in range(2))
+
+
 def _scores(course: Path) -> dict[str, float]:
     from nbgrader.api import Gradebook
 
@@ -125,6 +148,9 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=2,
                     help="pairs of runs, alternating which side goes first (median taken)")
     args = ap.parse_args()
+    capacity = [_capacity(args.workers)]
+    print(f"  {args.workers} CPU-bound processes at once do {capacity[0]:.2f}x the work of "
+          "one alone", flush=True)
     n = args.students
     serial_times, parallel_times, reports = [], [], []
     serial_cpu, parallel_cpu = [], []
@@ -161,6 +187,7 @@ def main() -> None:
                          f"scores equal: {same}")
             shutil.rmtree(Path(tmp, f"serial{r}"))
             shutil.rmtree(Path(tmp, f"parallel{r}"))
+    capacity.append(_capacity(args.workers))
     t_serial = statistics.median(serial_times)
     t_parallel = statistics.median(parallel_times)
     graded = [s for rep in reports for s in rep["students"]]
@@ -184,6 +211,9 @@ def main() -> None:
     # the cores the host left the parallel run: its two, less what it stole meanwhile
     left = statistics.median(os.cpu_count() - st / w for _, st, w in parallel_cpu)
     bound = t_serial / max(c_parallel / left, t_serial / args.workers)
+    print(f"  {args.workers} CPU-bound processes at once did {min(capacity):.2f}-"
+          f"{max(capacity):.2f}x the work of one alone (before and after the runs): the "
+          f"ceiling of a speed-up on {args.workers} workers here")
     print(f"  machine worked: serial {c_serial:.1f} core-s, parallel {c_parallel:.1f} "
           f"core-s; the host left the parallel run {left:.2f} of {os.cpu_count()} cores: "
           f"with that work on those cores the speed-up can be at most {bound:.2f} x")
