@@ -165,7 +165,8 @@ def _register_autograde(commands: argparse._SubParsersAction) -> None:
         "Submissions already graded are skipped unless --force.")
     p.add_argument("assignment", help="assignment id, e.g. unit2-rotation")
     p.add_argument("--workers", type=_positive_int, default=None,
-                   help="worker processes of the local cluster (default: the number of cores)")
+                   help="workers of the local cluster, each grading one submission at a "
+                   "time in a process of its own (default: the number of cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="use the Dask cluster whose scheduler is at ADDRESS (tls://host:port) "
                    "instead of a local one; its workers need somabot and bubblewrap, and "
