@@ -371,7 +371,10 @@ def _last_turn(w: _Writer, part: str, step, cells, origin, target_cells, final_o
     p1, r1 = t.wrist
     final_w = _cells_world(final_origin, target_cells)
     x1, y1, z1 = _centre(final_w[t.after[c]] for c in step.grip.cells)
-    r_place = carry_roll((xt, yt), r1, (x1, y1))
+    # The code's wrist angles turn the part as meant with the base where it picked the
+    # part; the base has turned since (the turned part's grip centre lies elsewhere), so
+    # the roll over the assembly undoes the base's turn from the pick, not from the turn.
+    r_place = carry_roll(t.pick.pose[:2], r1, (x1, y1))
     u0 = w.via("UP", xt, yt, safe_z, p1, r1)
     u1 = w.via("UP", x1, y1, safe_z, DOWN_PITCH, r_place)
     pl = w.via("AT", x1, y1, z1 + PLACE_CLEARANCE, DOWN_PITCH, r_place)
