@@ -361,3 +361,47 @@ def test_the_plan_report_is_the_json_it_was_before_it_was_typed():
         data = ap.to_dict()
         assert json.dumps({k: data[k] for k in expected[name]}, indent=1) == \
             json.dumps(expected[name], indent=1), name
+
+
+@pytest.mark.parametrize("plan", ["cube_last_turn.txt", "throne_last_turn.txt"])
+def test_a_last_turn_sets_the_part_down_in_its_planned_orientation(plan):
+    """The hand's turn from the last turn's pick to its release over the assembly (the
+    tool frames of the arm's kinematics at the two poses) takes the part from where it
+    stood at the interim place to its orientation in the plan. The base turns between
+    the code's pick and its turn; a roll that undid only the carry's base turn set a
+    duck's B down 1.5 deg yawed."""
+    import math
+
+    import numpy as np
+
+    from somabot.assembly.figures import load_figure
+    from somabot.pipeline.plan import plan_of
+    from somabot.robot.kinematics import tool_rotation
+    from somabot.rotation.orientations import angle_between, orientation
+
+    ap = plan_of(load_figure(Path(__file__).parent / plan))
+    written = write_program(ap)
+    program = parse(written.text)
+    lines = written.text.splitlines()
+    start = next(k for k, line in enumerate(lines) if "by its last turn" in line)
+    part = lines[start].split()[2]
+    end = next(k for k in range(start + 1, len(lines))
+               if lines[k].startswith("; part ") or lines[k] == "MOVE HOME")
+    commands = [line.split() for line in lines[start:end] if line and not line.startswith(";")]
+    close = next(k for k, c in enumerate(commands) if c[0] == "CLOSE")
+    release = max(k for k, c in enumerate(commands) if c[0] == "OPEN")
+    pick, place = commands[close - 1][1], commands[release - 1][1]
+
+    def hand(name):
+        x, y, _, pitch, roll = program.positions[name].values
+        return tool_rotation(math.degrees(math.atan2(y, x)), pitch, roll)
+
+    turn = hand(place) @ hand(pick).T
+    # where the part stood when picked: its last checkpoint before the last turn
+    before = [c for c in written.checkpoints if c.part == part and c.line < start + 1][-1]
+    after = next(c for c in written.checkpoints if c.part == part and c.line > start)
+    # orientation matrices act on row vectors (cells @ matrix): world <- part is .T
+    moved = turn @ orientation(before.orientation).matrix.T
+    best = min(angle_between(moved.T, orientation(o).matrix)
+               for o in equivalent_orientations(sorted(PIECES[part]), after.orientation))
+    assert best < 0.05, (plan, part, best)
