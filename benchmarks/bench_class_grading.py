@@ -113,7 +113,7 @@ def _busy() -> tuple[float, float]:
 
 
 #: A fixed piece of CPU-bound Python, timed alone and as several copies at once.
-SPIN = "s = 0\nfor i in range(20_000_000):\n    s += i % 7\n"
+SPIN = "s = 0\nfor i in range(40_000_000):\n    s += i % 7\n"
 
 
 def _capacity(copies: int) -> float:
@@ -128,8 +128,11 @@ def _capacity(copies: int) -> float:
             proc.wait()
         return time.perf_counter() - began
 
-    alone = min(wall(1) for _ in range(2))
-    return copies * alone / min(wall(copies) for _ in range(2))
+    alone, together = [], []
+    for _ in range(3):  # interleaved, so that a drift in the host's load weighs on both
+        alone.append(wall(1))
+        together.append(wall(copies))
+    return copies * statistics.median(alone) / statistics.median(together)
 
 
 def _scores(course: Path) -> dict[str, float]:
