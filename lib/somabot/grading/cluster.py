@@ -23,9 +23,11 @@ code on its workers. Its workers must not be daemonic processes
 (``distributed.worker.daemon: false``): each submission is graded in a process of its
 own, which a daemonic process cannot start.
 
-Either way a worker takes a submission only when it has a free thread
+The local scheduler gives a worker a submission only when it has a free thread
 (``distributed.scheduler.worker-saturation`` 1.0): a submission queued behind one that
-runs to its time limit would otherwise wait there while another worker is idle.
+runs to its time limit would otherwise wait there while another worker is idle. An
+existing cluster's scheduler follows its own configuration; start it with
+``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0`` for the same.
 """
 
 from __future__ import annotations
