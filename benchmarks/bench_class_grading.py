@@ -4,7 +4,7 @@ autograde --workers N``, side by side in one run, on the same submissions and se
 Run by hand from the repository root:
 
     .venv/bin/python benchmarks/bench_class_grading.py [--students 30] [--workers 2]
-        [--never-ending 1]
+        [--never-ending 1] [--repeat 2] [--ceiling]
 
 It copies the course twice into a temporary directory, releases unit 2, submits the
 same N notebooks to both copies (the solution; every fourth one the untouched release,
@@ -26,8 +26,9 @@ from below, so a speed-up short of that bound is lost to idle cores (start-up, t
 submissions), and the rest of the gap to ``N`` x to the extra work (the writer beside
 the workers, on the same cores) and to the stolen time. Before and after the runs it
 measures how much work ``--workers`` CPU-bound processes at once get done against one
-alone: the ceiling of any speed-up on this machine (two virtual cores may share one
-physical core, its caches or its memory bandwidth).
+alone, and with ``--ceiling`` what this workload itself allows: the class split in
+``--workers`` courses graded by as many ``nbgrader autograde`` processes at once (the
+sandboxes of two processes contend in the kernel as well as for the cores).
 On a shared machine the other users' load weighs on the wall times: the load average
 is printed beside each run.
 """
@@ -135,6 +136,30 @@ def _capacity(copies: int) -> float:
     return copies * statistics.median(alone) / statistics.median(together)
 
 
+def _split_run(root: Path, students: int, never_ending: int, parts: int) -> float:
+    """The best a parallel grader could do on this machine: the class split into
+    ``parts`` courses of its own (every ``parts``-th submission each, no gradebook
+    shared), each graded by ``nbgrader autograde`` at the same time. Returns the wall
+    time."""
+    courses = []
+    for k in range(parts):
+        course = _course(root / f"part{k}", students, never_ending)
+        for folder in (course / "submitted").iterdir():
+            if int(folder.name[1:]) % parts != k:
+                shutil.rmtree(folder)
+        courses.append(course)
+    began = time.perf_counter()
+    procs = [subprocess.Popen([str(BIN / "nbgrader"), "autograde", A,
+                               f"--SandboxReferee.seed={SEED}"], cwd=c, env=_env(),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+             for c in courses]
+    codes = [proc.wait() for proc in procs]
+    wall = time.perf_counter() - began
+    if any(codes):
+        sys.exit(f"nbgrader autograde of a part of the class failed: {codes}")
+    return wall
+
+
 def _scores(course: Path) -> dict[str, float]:
     from nbgrader.api import Gradebook
 
@@ -150,13 +175,16 @@ def main() -> None:
                     help="submissions with an answer cell that never ends")
     ap.add_argument("--repeat", type=int, default=2,
                     help="pairs of runs, alternating which side goes first (median taken)")
+    ap.add_argument("--ceiling", action="store_true",
+                    help="in each pair also grade the class split in --workers parts with "
+                    "as many nbgrader processes at once: this machine's ceiling")
     args = ap.parse_args()
     capacity = [_capacity(args.workers)]
     print(f"  {args.workers} CPU-bound processes at once do {capacity[0]:.2f}x the work of "
           "one alone", flush=True)
     n = args.students
     serial_times, parallel_times, reports = [], [], []
-    serial_cpu, parallel_cpu = [], []
+    serial_cpu, parallel_cpu, split_times = [], [], []
     # serial, parallel, parallel, serial, ...: a drift in the machine's load (other users)
     # weighs on both sides alike
     order = [("serial", "parallel"), ("parallel", "serial")]
@@ -190,6 +218,12 @@ def main() -> None:
                          f"scores equal: {same}")
             shutil.rmtree(Path(tmp, f"serial{r}"))
             shutil.rmtree(Path(tmp, f"parallel{r}"))
+            if args.ceiling:
+                split_times.append(_split_run(Path(tmp, f"split{r}"), n, args.never_ending,
+                                              args.workers))
+                print(f"  run {r + 1} split    {split_times[-1]:6.1f} s: nbgrader on the class "
+                      f"split in {args.workers}, at once", flush=True)
+                shutil.rmtree(Path(tmp, f"split{r}"))
     capacity.append(_capacity(args.workers))
     t_serial = statistics.median(serial_times)
     t_parallel = statistics.median(parallel_times)
@@ -214,6 +248,11 @@ def main() -> None:
     # the cores the host left the parallel run: its two, less what it stole meanwhile
     left = statistics.median(os.cpu_count() - st / w for _, st, w in parallel_cpu)
     bound = t_serial / max(c_parallel / left, t_serial / args.workers)
+    if split_times:
+        ceilings = ", ".join(f"{a / b:.2f} x" for a, b in zip(serial_times, split_times))
+        print(f"  the class split in {args.workers}, graded by {args.workers} nbgrader "
+              f"processes at once (no shared gradebook): {statistics.median(split_times):.1f}"
+              f" s, the ceiling of a speed-up here ({ceilings})")
     print(f"  {args.workers} CPU-bound processes at once did {min(capacity):.2f}-"
           f"{max(capacity):.2f}x the work of one alone (before and after the runs): the "
           f"ceiling of a speed-up on {args.workers} workers here")

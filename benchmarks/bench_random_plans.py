@@ -1,7 +1,7 @@
 """Random buildable plans of the built-in figures, each built in MuJoCo (run by hand).
 
     python benchmarks/bench_random_plans.py [--plans 100] [--last-turn 65] [--seed 7]
-                                            [--jobs 2] [figures ...]
+                                            [--jobs 2] [--minutes M] [figures ...]
 
 Draws, with a fixed seed, ``--plans`` of the figures' buildable solutions as drawn
 (:func:`somabot.pipeline.plan.solution_verdicts`), ``--last-turn`` of them among those
@@ -102,12 +102,15 @@ def main() -> None:
     ap.add_argument("--last-turn", type=int, default=65)
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--minutes", type=float, default=None,
+                    help="stop after this long, with the table of the plans built so far")
     args = ap.parse_args()
     drawn = _draw(args.figures, args.plans, min(args.last_turn, args.plans), args.seed)
     print(f"{len(drawn)} plans drawn (seed {args.seed}), "
           f"{sum(d[2] for d in drawn)} with a last turn", flush=True)
-    results = []
-    with ProcessPoolExecutor(args.jobs) as pool:
+    results, began = [], time.monotonic()
+    pool = ProcessPoolExecutor(args.jobs)
+    try:
         for k, r in enumerate(pool.map(_build, drawn), start=1):
             results.append(r)
             mark = "built " if r["success"] else "FAILED"
@@ -115,6 +118,11 @@ def main() -> None:
                   f"{r['worst_deg']:.2f} deg  last turns {' '.join(r['turns']) or '-'}"
                   f"{'  at the limit: ' + ','.join(r['saturated']) if r['saturated'] else ''}"
                   f"{'  (' + r['failed'] + ')' if r['failed'] else ''}", flush=True)
+            if args.minutes is not None and time.monotonic() - began > 60 * args.minutes:
+                print(f"stopped after {k} of {len(drawn)} plans (--minutes {args.minutes:g})")
+                break
+    finally:
+        pool.shutdown(cancel_futures=True)  # the plans being built finish; no new one
     _table(results)
 
 
