@@ -372,8 +372,6 @@ def test_a_last_turn_sets_the_part_down_in_its_planned_orientation(plan):
     duck's B down 1.5 deg yawed."""
     import math
 
-    import numpy as np
-
     from somabot.assembly.figures import load_figure
     from somabot.pipeline.plan import plan_of
     from somabot.robot.kinematics import tool_rotation
