@@ -90,6 +90,7 @@ def _build(job: tuple[str, dict, bool]) -> dict:
     turns = [f"{p}:{ap.routes[p].last_turn.code}" for p in ap.sequence
              if ap.routes[p].last_turn is not None]
     return {"figure": name, "last_turn": turning, "turns": turns, "success": run["success"],
+            "peak_torque_nm": run["peak_torque_nm"],
             "worst_mm": worst_mm, "worst_deg": worst_deg, "saturated": saturated,
             "failed": (run["failed_step"] or {}).get("text"),
             "sim_seconds": run["sim_seconds"], "wall": time.perf_counter() - began}

@@ -41,7 +41,7 @@ from somabot.pipeline.reorient import (
     turned,
 )
 from somabot.robot import kinematics
-from somabot.robot.language import ProgramBuilder
+from somabot.robot.language import Move, ProgramBuilder, parse
 from somabot.robot.motions import (
     APPROACH,
     DOWN_PITCH,
@@ -56,6 +56,7 @@ from somabot.robot.motions import (
 from somabot.robot.rotate import wrist_angles
 from somabot.rotation.gripper import code_manipulation
 from somabot.rotation.objects import normalize
+from somabot.sim.dynamics import paced_durations
 from somabot.workcell import SPREAD_MM, UNIT
 
 #: Extra height (mm) above everything for carrying a part.
@@ -200,7 +201,23 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
         _into_assembly(w, part, ap.report.scan_of(part), orient, cells, here, mins, site,
                        final_origin, safe_z, which)
     w.b.blank().comment("done: back home").move("HOME")
-    return ProgramText(w.b.text(), w.checkpoints)
+    return ProgramText(_paced(w.b.text()), w.checkpoints)
+
+
+def _paced(text: str) -> str:
+    """The program with a duration written on each motion that, at its default duration,
+    would ask a motor for more than :data:`somabot.sim.dynamics.MARGIN` of its torque
+    limit (:func:`~somabot.sim.dynamics.paced_durations`); the lines stay where they are,
+    so the checkpoints still name theirs."""
+    program = parse(text)
+    durations = paced_durations(program)
+    if not durations:
+        return text
+    lines = text.splitlines()
+    for st in program.statements:
+        if st.line in durations:
+            lines[st.line - 1] = Move(st.position, st.linear, durations[st.line]).text()
+    return "\n".join(lines) + "\n"
 
 
 def _to_interim_place(w: _Writer, part: str, route, cells, here, safe_z: float,
