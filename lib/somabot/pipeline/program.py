@@ -18,6 +18,11 @@ or a squeeze that squares the part up before it is picked), built as statements 
 
 A part rotates rigidly with the gripper about the tool centre point (TCP), so where the
 TCP must be at each place follows from where the part's cubes must end up.
+
+Last, every motion is paced (:func:`somabot.sim.dynamics.paced_durations`): one that at
+its default duration would ask a motor for more than 90 % of its torque limit gets the
+least duration that does not (``MOVE P 0.48``), e.g. a short rise with the arm
+stretched out over the interim place; the others keep their default.
 """
 
 from __future__ import annotations

@@ -41,8 +41,8 @@ MARGIN = 0.9
 #: Durations written into a program are rounded up to this (s).
 RESOLUTION = 0.01
 #: Interval (s) the set-points are sampled at for the inverse dynamics: twice the
-#: control step of :mod:`somabot.sim.run`, fine enough on motions of 0.4 s and more (the
-#: peak torque of a minimum-jerk motion of 0.4 s falls < 1 % between two samples).
+#: control step of :mod:`somabot.sim.run`, and fine enough for motions of 0.4 s or
+#: longer (a 0.4 s rise's peak torque comes out 0.15 % below its value at 2.5 ms).
 DT = 0.01
 
 
