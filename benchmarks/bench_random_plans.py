@@ -14,6 +14,12 @@ torque limit (:data:`somabot.sim.model.TORQUE_LIMITS`). The goals: every plan
 assembled, every piece within 1.0 mm and 1.5 deg (half the 2 mm / 3 deg check) and no
 joint at its limit. Physics is deterministic: the numbers do not depend on the machine's
 load, only the wall time does.
+
+The shoulder reached its limit in 23 of the 100 seed-7 plans, in short moves with the
+arm stretched out over the interim place, until the assembly programs were paced
+(:mod:`somabot.sim.dynamics`: a motion that would ask a motor for more than 90 % of its
+limit gets the least duration that does not; docs/robot.md, "Pacing"). Each result
+keeps the run's peak torques (``peak_torque_nm``) besides the joints at their limit.
 """
 
 from __future__ import annotations
