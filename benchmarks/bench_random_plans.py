@@ -1,7 +1,7 @@
 """Random buildable plans of the built-in figures, each built in MuJoCo (run by hand).
 
     python benchmarks/bench_random_plans.py [--plans 100] [--last-turn 65] [--seed 7]
-                                            [--jobs 2] [--minutes M] [figures ...]
+                                            [--jobs 2] [--minutes M] [--write] [figures ...]
 
 Draws, with a fixed seed, ``--plans`` of the figures' buildable solutions as drawn
 (:func:`somabot.pipeline.plan.solution_verdicts`), ``--last-turn`` of them among those
@@ -13,7 +13,8 @@ distance and angle from its place, and the runs in which a joint's motor reached
 torque limit (:data:`somabot.sim.model.TORQUE_LIMITS`). The goals: every plan
 assembled, every piece within 1.0 mm and 1.5 deg (half the 2 mm / 3 deg check) and no
 joint at its limit. Physics is deterministic: the numbers do not depend on the machine's
-load, only the wall time does.
+load, only the wall time does. ``--write`` writes the table into the README
+(:mod:`docs_blocks`), for the whole default draw only.
 """
 
 from __future__ import annotations
@@ -23,9 +24,17 @@ import random
 import time
 from concurrent.futures import ProcessPoolExecutor
 
+from docs_blocks import ROOT, markdown_table, write_block
+
 #: Figures with buildable solutions, drawn from in turn.
 FIGURES = ("cube", "tower", "crystal", "chair", "skyscraper", "throne", "well", "elephant",
            "bathtub", "canal", "duck", "tunnel", "castle", "snake")
+
+#: The draw whose table the README shows: (plans, of them with a last turn, seed).
+README_DRAW = (100, 65, 7)
+
+#: The README block this benchmark writes.
+BLOCK = "benchmarks/bench_random_plans.py"
 
 #: A motor counts as at its limit from this share of it.
 SATURATED = 0.995
@@ -98,13 +107,21 @@ def _build(job: tuple[str, dict, bool]) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("figures", nargs="*", default=list(FIGURES))
-    ap.add_argument("--plans", type=int, default=100)
-    ap.add_argument("--last-turn", type=int, default=65)
-    ap.add_argument("--seed", type=int, default=7)
+    plans, last_turn, seed = README_DRAW
+    ap.add_argument("--plans", type=int, default=plans)
+    ap.add_argument("--last-turn", type=int, default=last_turn)
+    ap.add_argument("--seed", type=int, default=seed)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--write", action="store_true",
+                    help="write the table into README.md (the whole default draw only)")
     ap.add_argument("--minutes", type=float, default=None,
                     help="stop after this long, with the table of the plans built so far")
     args = ap.parse_args()
+    if args.write and (tuple(args.figures) != FIGURES
+                       or (args.plans, args.last_turn, args.seed) != README_DRAW):
+        plans, last_turn, seed = README_DRAW
+        ap.error("--write writes the README's table of the whole draw of every figure: "
+                 f"--plans {plans} --last-turn {last_turn} --seed {seed}, no figure named")
     drawn = _draw(args.figures, args.plans, min(args.last_turn, args.plans), args.seed)
     print(f"{len(drawn)} plans drawn (seed {args.seed}), "
           f"{sum(d[2] for d in drawn)} with a last turn", flush=True)
@@ -123,23 +140,28 @@ def main() -> None:
                 break
     finally:
         pool.shutdown(cancel_futures=True)  # the plans being built finish; no new one
-    _table(results)
+    print()
+    print(table(results))
+    if args.write:
+        if len(results) < len(drawn):
+            raise SystemExit("not written: the README's table is of the whole draw")
+        write_block(ROOT / "README.md", BLOCK, table(results))
 
 
-def _table(results: list[dict]) -> None:
-    print("\n| figure | plans | with a last turn | assembled | worst piece | within "
-          "1.0 mm / 1.5° | a joint at its limit |")
-    print("|---|---:|---:|---:|---|---:|---:|")
-    rows = sorted({r["figure"] for r in results}, key=list(FIGURES).index) + [None]
-    for name in rows:
+def table(results: list[dict]) -> str:
+    """Per figure and for all: plans, with a last turn, assembled, worst piece, within half
+    the check, runs with a joint at its limit (Markdown)."""
+    rows = []
+    for name in sorted({r["figure"] for r in results}, key=list(FIGURES).index) + [None]:
         rs = [r for r in results if name is None or r["figure"] == name]
         within = sum(r["worst_mm"] <= 1.0 and r["worst_deg"] <= 1.5 for r in rs)
-        label = name or "**all**"
-        print(f"| {label} | {len(rs)} | {sum(r['last_turn'] for r in rs)} | "
-              f"{sum(r['success'] for r in rs)} | "
-              f"{max(r['worst_mm'] for r in rs):.2f} mm, {max(r['worst_deg'] for r in rs):.2f}° | "
-              f"{within} | {sum(bool(r['saturated']) for r in rs)} |")
-
+        rows.append([name or "**all**", str(len(rs)), str(sum(r["last_turn"] for r in rs)),
+                     str(sum(r["success"] for r in rs)),
+                     f"{max(r['worst_mm'] for r in rs):.2f} mm, "
+                     f"{max(r['worst_deg'] for r in rs):.2f}°",
+                     str(within), str(sum(bool(r["saturated"]) for r in rs))])
+    return markdown_table(["figure", "plans", "with a last turn", "assembled", "worst piece",
+                           "within 1.0 mm / 1.5°", "a joint at its limit"], "lrrrlrr", rows)
 
 if __name__ == "__main__":
     main()
