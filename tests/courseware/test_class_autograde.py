@@ -289,7 +289,7 @@ def test_one_submission_outlasting_the_timeout_costs_only_itself(tmp_path):
     tmp = Path(tempfile.mkdtemp(prefix="somabot-test-tmp-"))
     tmp.chmod(0o755)
     try:
-        code, data, err = autograde(course, "--timeout", "90", tmpdir=tmp)
+        code, data, err = autograde(course, "--timeout", "45", tmpdir=tmp)
         left = [p for p in tmp.rglob("*") if "dask-scratch-space" not in p.parts]
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -297,10 +297,10 @@ def test_one_submission_outlasting_the_timeout_costs_only_itself(tmp_path):
     result = by_student(data)
     assert result["good"]["status"] == "graded" and result["good"]["score"] == 20
     assert result["hang"]["status"] == "zero" and result["hang"]["score"] == 0
-    assert "longer than 90 s" in result["hang"]["error"]
+    assert "longer than 45 s" in result["hang"]["error"]
     assert all(s == 0 for s, _ in scores(course, A, "hang").values())
     outputs = cell_outputs(course, "hang")
-    assert all("longer than 90 s" in o[0]["evalue"] for o in outputs.values()), outputs
+    assert all("longer than 45 s" in o[0]["evalue"] for o in outputs.values()), outputs
     assert not left, f"the run left temporary files: {left}"
 
 

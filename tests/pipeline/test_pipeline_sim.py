@@ -48,9 +48,10 @@ def test_every_buildable_figure_assembles_in_mujoco(name):
 
 @pytest.mark.parametrize("name", BUILDABLE)
 def test_every_buildable_figure_assembles_from_perturbed_starts(name):
-    ap = plan_assembly(builtin_figure(name))
-    for seed in (11, 12):  # other seeds than the cube's below
-        _assembles(ap, seed=seed, perturb=Perturbation(2.0, 3.0))
+    # One draw per figure, seeds 11 and 12 in turn (not the cube's below);
+    # benchmarks/bench_figures.py --seeds 3 runs three of each.
+    seed = 11 + BUILDABLE.index(name) % 2
+    _assembles(plan_assembly(builtin_figure(name)), seed=seed, perturb=Perturbation(2.0, 3.0))
 
 
 @pytest.mark.parametrize("plan, piece, needs", [
