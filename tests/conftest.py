@@ -18,6 +18,7 @@ and run) and without a per-example deadline (a shared machine's load is not a fa
 """
 
 import os
+import time
 
 import pytest
 from hypothesis import settings
@@ -61,3 +62,18 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.slow)
     # a stable sort: the shared groups first, in their order; the rest as collected
     items.sort(key=lambda item: rank.get(_group(item.nodeid.split("::")[0]), len(rank)))
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    out = os.environ.get("SOMABOT_TEST_CPU")
+    if not out:
+        yield
+        return
+    t0, wall0 = os.times(), time.monotonic()
+    yield
+    t1 = os.times()
+    cpu = sum(t1[k] - t0[k] for k in range(4))  # user, system, children's user and system
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "main")
+    with open(f"{out}.{worker}", "a", encoding="utf-8") as fh:
+        fh.write(f"{cpu:.2f}\t{time.monotonic() - wall0:.2f}\t{item.nodeid}\n")
