@@ -39,6 +39,7 @@ this model's hand, whose fingers are shorter than a cube.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -292,6 +293,54 @@ def inverse(target, *, prefer: list[float] | None = None) -> list[float]:
             continue
         return q
     raise first_error  # type: ignore[misc]
+
+
+def inverse_path(poses, *, prefer) -> Iterator[list[float]]:
+    """:func:`inverse` along a sequence of tool poses, each solved with the previous
+    solution as ``prefer`` (the first with ``prefer``): the same joint values, and the
+    same :class:`KinematicsError` at the first pose out of reach or limits, without the
+    per-pose checks and conversions of the scalar call (a ``MOVEL`` solves one pose per
+    5 ms set-point).
+
+    Parameters
+    ----------
+    poses : array_like, shape (n, 5)
+        ``(x, y, z, pitch, roll)`` rows, mm and degrees.
+    prefer : array_like, shape (5,)
+        Joint values (deg) the first solution is chosen nearest to.
+
+    Yields
+    ------
+    list of 5 float
+        The joint values (deg) of each pose in turn."""
+    poses = np.asarray(poses, dtype=float)
+    if not np.all(np.isfinite(poses)):  # let the scalar call name the bad pose
+        for pose in poses:
+            prefer = inverse(pose, prefer=prefer)
+            yield prefer
+        return
+    limits = [(lo - _EPS, hi + _EPS) for lo, hi in (LIMITS[j] for j in JOINTS)]
+    ref = [float(v) for v in prefer]
+    for row in poses.tolist():
+        p = Pose(*row)
+        solutions = inverse_all(p)
+        if len(solutions) == 2:
+            r0, r1, r2, r3, r4 = ref
+            d = [abs(q[0] - r0) + abs(q[1] - r1) + abs(q[2] - r2) + abs(q[3] - r3)
+                 + abs(q[4] - r4) for q in solutions]
+            if abs(d[0] - d[1]) <= 1e-9 * (d[0] + d[1]):
+                # A near tie: decide it with inverse()'s own sum, rounding and all.
+                r = np.asarray(ref, dtype=float)
+                d = [float(np.abs(np.asarray(q) - r).sum()) for q in solutions]
+            if d[1] < d[0]:
+                solutions.reverse()
+        for q in solutions:
+            if all(lo <= v <= hi for v, (lo, hi) in zip(q, limits)):
+                break
+        else:
+            check_limits(solutions[0], target=p)  # raises inverse()'s error
+        yield q
+        ref = q
 
 
 def reachable(target) -> bool:

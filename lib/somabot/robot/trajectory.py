@@ -125,25 +125,22 @@ class _Builder:
         t0, q0 = self.t, self.q[-1]
         n = self._steps(duration)
         s, _ = min_jerk(np.arange(1, n + 1) / n)
-        for si in s:
-            self.q.append(q0 + si * (target - q0))
-            self.g.append(self.g[-1])
+        self.q.extend(q0 + s[:, None] * (target - q0))
+        self.g.extend([self.g[-1]] * n)
         self.segments.append(Segment(line, kind, text, t0, self.t))
 
-    def path(self, samples: list[np.ndarray], line: int, kind: str, text: str) -> None:
+    def path(self, samples: np.ndarray, line: int, kind: str, text: str) -> None:
         t0 = self.t
-        for q in samples:
-            self.q.append(q)
-            self.g.append(self.g[-1])
+        self.q.extend(samples)
+        self.g.extend([self.g[-1]] * len(samples))
         self.segments.append(Segment(line, kind, text, t0, self.t))
 
     def gripper_to(self, width: float, duration: float, line: int, kind: str, text: str):
         t0, g0 = self.t, self.g[-1]
         n = self._steps(duration)
         s, _ = min_jerk(np.arange(1, n + 1) / n)
-        for si in s:
-            self.q.append(self.q[-1])
-            self.g.append(g0 + si * (width - g0))
+        self.q.extend([self.q[-1]] * n)
+        self.g.extend(g0 + s * (width - g0))
         self.segments.append(Segment(line, kind, text, t0, self.t))
 
 
@@ -166,7 +163,9 @@ def _move_duration(q0: np.ndarray, q1: np.ndarray, speed: float) -> float:
 
 def _linear_samples(
     q0: np.ndarray, q1: np.ndarray, duration: float | None, dt: float, speed: float, where: str
-) -> list[np.ndarray]:
+) -> np.ndarray:
+    """The joints (deg) of each set-point of a straight-line ``MOVEL`` from ``q0`` to ``q1``
+    (rows; the last is ``q1`` itself); ``where`` names the statement in an error."""
     p0 = np.array(kinematics.forward(q0).as_tuple())
     p1 = np.array(kinematics.forward(q1).as_tuple())
     # Roll is the joint value itself: blend from the actual roll to the target's.
@@ -178,19 +177,17 @@ def _linear_samples(
         duration /= speed
     n = max(1, int(math.ceil(duration / dt - 1e-9)))
     s, _ = min_jerk(np.arange(1, n + 1) / n)
-    out, prev = [], q0
-    for si in s:
-        pose = p0 + si * (p1 - p0)
-        try:
-            q = np.asarray(kinematics.inverse(pose, prefer=prev), dtype=float)
-        except KinematicsError as exc:
-            raise KinematicsError(
-                f"{where}: the straight line leaves the workspace {100 * si:.0f}% of the way: {exc}"
-            ) from None
-        out.append(q)
-        prev = q
+    out = []
+    try:
+        for q in kinematics.inverse_path(p0 + s[:, None] * (p1 - p0), prefer=q0):
+            out.append(q)
+    except KinematicsError as exc:
+        raise KinematicsError(
+            f"{where}: the straight line leaves the workspace {100 * s[len(out)]:.0f}% of the "
+            f"way: {exc}"
+        ) from None
     out[-1] = q1
-    return out
+    return np.array(out)
 
 
 def trajectory_of(
