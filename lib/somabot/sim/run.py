@@ -289,11 +289,11 @@ def _gripped(m, d, ids: _Ids) -> set[str]:
     if not len(bodies):
         return set()
     pairs = bodies[ids.is_gripper_node[bodies].all(axis=1)]
-    for b1, b2 in np.unique(np.sort(pairs, axis=1), axis=0):
-        nodes = [ids.node_of_body[int(b)] for b in (b1, b2)]
-        if nodes[0] != nodes[1]:
-            links.setdefault(nodes[0], set()).add(nodes[1])
-            links.setdefault(nodes[1], set()).add(nodes[0])
+    for b1, b2 in set(map(tuple, pairs.tolist())):
+        n1, n2 = ids.node_of_body[b1], ids.node_of_body[b2]
+        if n1 != n2:
+            links.setdefault(n1, set()).add(n2)
+            links.setdefault(n2, set()).add(n1)
     left, right = ("finger", 0), ("finger", 1)
     seen, todo = {left}, [left]
     while todo:
@@ -328,6 +328,10 @@ class _GraspMonitor:
         self.lost_since: dict[str, float] = {}
         self.released: dict[str, tuple[np.ndarray, int]] = {}  # part -> (position mm, line)
         self.start = {n: d.xpos[b] * 1000 for n, b in ids.parts.items()}
+        # The same as rows, in the order of ids.parts: where each part was left (mm).
+        self.names = list(ids.parts)
+        self.bodies = np.array(list(ids.parts.values()), dtype=int)
+        self.left = np.array([self.start[n] for n in self.names]).reshape(-1, 3)
         # part -> (time, line, statement) when it strayed more than PLACE_TOLERANCE_MM
         # from where it was left (its start, or its last release)
         self.strayed: dict[str, tuple[float, int, str]] = {}
@@ -350,6 +354,7 @@ class _GraspMonitor:
         """An ``OPEN`` begins: every held part is released where it is now."""
         for p in list(self.held):
             self.released[p] = (self.d.xpos[self.ids.parts[p]] * 1000, seg.line)
+            self.left[self.names.index(p)] = self.released[p][0]
             self.strayed.pop(p, None)
             self._add(EventKind.RELEASE, t, seg.line, p, seg.text)
         self.held.clear()
@@ -378,16 +383,19 @@ class _GraspMonitor:
                 del self.held[p]
                 self.lost_since.pop(p, None)
 
-    def _left_at(self, p: str) -> np.ndarray:
-        return self.released[p][0] if p in self.released else self.start[p]
-
     def _watch_strays(self, t: float, seg) -> None:
         """Note when each part not held strays from where it was left; one back within
         tolerance has not strayed (the moment kept is when it left for good)."""
-        for p, b in self.ids.parts.items():
+        off = self.d.xpos[self.bodies] * 1000 - self.left
+        dist = np.sqrt(np.einsum("ij,ij->i", off, off))
+        # A distance at the tolerance's edge is decided by the norm of its one vector, so
+        # that the verdict never hangs on the order of the sum's rounding.
+        for i in np.flatnonzero(np.abs(dist - PLACE_TOLERANCE_MM) < 1e-9):
+            dist[i] = np.linalg.norm(off[i])
+        for p, far in zip(self.names, (dist > PLACE_TOLERANCE_MM).tolist()):
             if p in self.held:
                 continue
-            if np.linalg.norm(self.d.xpos[b] * 1000 - self._left_at(p)) > PLACE_TOLERANCE_MM:
+            if far:
                 self.strayed.setdefault(p, (t, seg.line, seg.text))
             else:
                 self.strayed.pop(p, None)
@@ -429,37 +437,52 @@ class _CollisionMonitor:
 
 
 class _PoseRecorder:
-    """Every body's pose, and the arm's measured and commanded joints and opening."""
+    """Every body's pose, and the arm's measured and commanded joints and opening, at
+    the control steps ``frames`` (written into arrays made once for the whole run)."""
 
-    def __init__(self, m, d, ids: _Ids, traj: Trajectory, t_start: float) -> None:
-        self.d, self.ids, self.traj, self.t_start = d, ids, traj, t_start
+    def __init__(self, m, d, ids: _Ids, traj: Trajectory, t_start: float,
+                 frames: np.ndarray) -> None:
+        self.d, self.ids, self.t_start = d, ids, t_start
         self.bodies = tuple(m.body(i).name for i in range(1, m.nbody))
-        self.rows: list[tuple] = []
+        n, nb = len(frames), m.nbody - 1
+        self.times = np.zeros(n)
+        self.positions, self.quaternions = np.zeros((n, nb, 3)), np.zeros((n, nb, 4))
+        self.joints, self.opening = np.zeros((n, len(ids.arm_q))), np.zeros(n)
+        self.joints_cmd, self.opening_cmd = traj.joints[frames], traj.opening[frames]
+        self.rows = 0
 
-    def record(self, k: int) -> None:
-        d, traj = self.d, self.traj
-        self.rows.append((
-            d.time - self.t_start,  # the state's own time (the end of control step k)
-            d.xpos[1:].copy() * 1000, d.xquat[1:].copy(),
-            np.degrees(d.qpos[self.ids.arm_q]), traj.joints[k],
-            float(d.qpos[self.ids.finger_q].sum()) * 1000, traj.opening[k],
-        ))
+    def record(self) -> None:
+        """Record the state now, as the next of the frames."""
+        d, i = self.d, self.rows
+        self.times[i] = d.time - self.t_start  # the state's own time (the end of its step)
+        np.multiply(d.xpos[1:], 1000, out=self.positions[i])
+        self.quaternions[i] = d.xquat[1:]
+        np.degrees(d.qpos[self.ids.arm_q], out=self.joints[i])
+        self.opening[i] = float(d.qpos[self.ids.finger_q].sum()) * 1000
+        self.rows += 1
 
     def log(self) -> PoseLog:
-        cols = [np.array(c) for c in zip(*self.rows)]
-        return PoseLog(cols[0], self.bodies, *cols[1:])
+        n = self.rows
+        return PoseLog(self.times[:n], self.bodies, self.positions[:n], self.quaternions[:n],
+                       self.joints[:n], self.joints_cmd[:n], self.opening[:n],
+                       self.opening_cmd[:n])
 
 
 def _statement_boundaries(traj: Trajectory, t: float, index: list[int]):
     """Advance over the segments that end by time ``t``: yields ``(ended, next)`` for each
     step from one statement to the next (the final rest counts as a step of its own)."""
     segments = traj.segments
-    while index[0] + 1 < len(segments) and t >= segments[index[0]].t1 - 1e-9:
+    while index[0] + 1 < len(segments) and t >= _segment_end(segments[index[0]]):
         ended = segments[index[0]]
         index[0] += 1
         nxt = segments[index[0]]
         if ended.line != nxt.line or nxt.kind == "hold":
             yield ended, nxt
+
+
+def _segment_end(seg) -> float:
+    """When a segment counts as ended (a round-off before its end time)."""
+    return seg.t1 - 1e-9
 
 
 def _check_runnable(program: Program, scene: Scene) -> None:
@@ -487,8 +510,20 @@ class _Simulation:
         self.record_every = max(1, round(record_dt / CONTROL_DT))
         self.events: list[Event] = []
         self.seg_index = [0]
-        # qfrc_actuator: the servo's force plus the gravity compensation routed through it.
-        self.peak = np.zeros(len(model.ARM_JOINTS))
+        self.seg = traj.segments[0]
+        n = len(traj.t)
+        # The whole run's set-points at once: radians with the velocity feed-forward.
+        self.ctrl = np.radians(traj.joints) + self.ids.kv_over_kp * np.radians(traj.velocities)
+        self.grip = traj.opening / 1000
+        self.times = traj.t.tolist()
+        self.frames = np.flatnonzero((np.arange(n) % self.record_every == 0)
+                                     | (np.arange(n) == n - 1))
+        self.recorded = np.zeros(n, dtype=bool)
+        self.recorded[self.frames] = True
+        self.recorded = self.recorded.tolist()
+        # qfrc_actuator of every step (the servo's force plus the gravity compensation
+        # routed through it); the peak torques are its largest magnitudes.
+        self.torques = np.zeros((n, len(model.ARM_JOINTS)))
 
     def _poses(self) -> dict[str, PartPose]:
         d = self.d
@@ -503,7 +538,7 @@ class _Simulation:
         mujoco.mj_step(m, d, max(1, round(PRE_SETTLE_S / m.opt.timestep)))
         self.grasps = _GraspMonitor(m, d, ids, self.events)
         self.collisions = _CollisionMonitor(m, d, ids, self.events)
-        self.recorder = _PoseRecorder(m, d, ids, traj, d.time)
+        self.recorder = _PoseRecorder(m, d, ids, traj, d.time, self.frames)
         return self._poses()
 
     def _boundaries(self, t: float) -> None:
@@ -513,22 +548,23 @@ class _Simulation:
                 self.grasps.closed(t, ended)
             if nxt.line != ended.line and isinstance(self.statements.get(nxt.line), Open):
                 self.grasps.opening(t, nxt)
+        self.seg = self.traj.segments[self.seg_index[0]]
 
     def step(self, k: int) -> int:
         """Drive control step ``k`` and watch it; returns the line it belongs to."""
-        m, d, ids, traj = self.m, self.d, self.ids, self.traj
-        t = float(traj.t[k])
-        self._boundaries(t)
-        seg = traj.segments[self.seg_index[0]]
-        d.ctrl[ids.arm_ctrl] = (np.radians(traj.joints[k])
-                                + ids.kv_over_kp * np.radians(traj.velocities[k]))
-        d.ctrl[ids.gripper_ctrl] = traj.opening[k] / 1000
+        m, d, ids = self.m, self.d, self.ids
+        t = self.times[k]
+        if t >= _segment_end(self.seg) and self.seg_index[0] + 1 < len(self.traj.segments):
+            self._boundaries(t)
+        seg = self.seg
+        d.ctrl[ids.arm_ctrl] = self.ctrl[k]
+        d.ctrl[ids.gripper_ctrl] = self.grip[k]
         mujoco.mj_step(m, d, self.substeps)
-        np.maximum(self.peak, np.abs(d.qfrc_actuator[ids.arm_dof]), out=self.peak)
-        if k % self.record_every == 0 or k == len(traj.t) - 1:
+        self.torques[k] = d.qfrc_actuator[ids.arm_dof]
+        if self.recorded[k]:
             if not np.all(np.isfinite(d.qpos)):
                 raise SimulationError(f"the simulation diverged at t = {t:.2f} s (line {seg.line})")
-            self.recorder.record(k)
+            self.recorder.record()
             self.collisions.watch(t, seg)
             self.grasps.watch(t, seg)
         return seg.line
@@ -548,7 +584,11 @@ class _Simulation:
         self.events.sort(key=lambda e: e.time)  # what the end found, at when it happened
         return RunResult(initial, final, self.events, self.recorder.log(), self.traj,
                          self.d.time - self.recorder.t_start, wall, self.m,
-                         dict(zip(model.ARM_JOINTS, (float(v) for v in self.peak))))
+                         dict(zip(model.ARM_JOINTS, (float(v) for v in self.peak()))))
+
+    def peak(self) -> np.ndarray:
+        """The largest torque magnitude (N m) of each arm joint over the run."""
+        return np.maximum(np.zeros(self.torques.shape[1]), np.abs(self.torques).max(axis=0))
 
 
 def execute(
