@@ -330,6 +330,7 @@ class _GraspMonitor:
         self.start = {n: d.xpos[b] * 1000 for n, b in ids.parts.items()}
         # The same as rows, in the order of ids.parts: where each part was left (mm).
         self.names = list(ids.parts)
+        self.index = {p: i for i, p in enumerate(self.names)}
         self.bodies = np.array(list(ids.parts.values()), dtype=int)
         self.left = np.array([self.start[n] for n in self.names]).reshape(-1, 3)
         # part -> (time, line, statement) when it strayed more than PLACE_TOLERANCE_MM
@@ -354,7 +355,7 @@ class _GraspMonitor:
         """An ``OPEN`` begins: every held part is released where it is now."""
         for p in list(self.held):
             self.released[p] = (self.d.xpos[self.ids.parts[p]] * 1000, seg.line)
-            self.left[self.names.index(p)] = self.released[p][0]
+            self.left[self.index[p]] = self.released[p][0]
             self.strayed.pop(p, None)
             self._add(EventKind.RELEASE, t, seg.line, p, seg.text)
         self.held.clear()
@@ -388,17 +389,21 @@ class _GraspMonitor:
         tolerance has not strayed (the moment kept is when it left for good)."""
         off = self.d.xpos[self.bodies] * 1000 - self.left
         dist = np.sqrt(np.einsum("ij,ij->i", off, off))
-        # A distance at the tolerance's edge is decided by the norm of its one vector, so
-        # that the verdict never hangs on the order of the sum's rounding.
-        for i in np.flatnonzero(np.abs(dist - PLACE_TOLERANCE_MM) < 1e-9):
-            dist[i] = np.linalg.norm(off[i])
-        for p, far in zip(self.names, (dist > PLACE_TOLERANCE_MM).tolist()):
-            if p in self.held:
-                continue
-            if far:
+        edge = np.abs(dist - PLACE_TOLERANCE_MM) < 1e-9
+        if edge.any():
+            # At the tolerance's edge the norm of the one vector decides, so that the
+            # verdict does not hang on the order of the sum's rounding.
+            for i in np.flatnonzero(edge):
+                dist[i] = np.linalg.norm(off[i])
+        far = dist > PLACE_TOLERANCE_MM
+        # Only the parts whose verdict may change: those far now, and those strayed.
+        for i in np.flatnonzero(far).tolist():
+            p = self.names[i]
+            if p not in self.held:
                 self.strayed.setdefault(p, (t, seg.line, seg.text))
-            else:
-                self.strayed.pop(p, None)
+        for p in [p for p in self.strayed if p not in self.held]:
+            if not far[self.index[p]]:
+                del self.strayed[p]
 
     def finish(self, t_end: float, last, final: dict[str, PartPose]) -> None:
         """Where the parts ended against where they were left (or started); ``last`` is
@@ -510,11 +515,15 @@ class _Simulation:
         self.record_every = max(1, round(record_dt / CONTROL_DT))
         self.events: list[Event] = []
         self.seg_index = [0]
-        self.seg = traj.segments[0]
-        n = len(traj.t)
-        # The whole run's set-points at once: radians with the velocity feed-forward.
-        self.ctrl = np.radians(traj.joints) + self.ids.kv_over_kp * np.radians(traj.velocities)
-        self.grip = traj.opening / 1000
+        self._segment(0)
+        n, ids = len(traj.t), self.ids
+        # The whole run's controls at once, a row a step: the arm's set-points in radians
+        # with the velocity feed-forward, the gripper's in metres, any other actuator
+        # where the keyframe left it.
+        self.ctrl = np.tile(self.d.ctrl, (n, 1))
+        self.ctrl[:, ids.arm_ctrl] = (np.radians(traj.joints)
+                                      + ids.kv_over_kp * np.radians(traj.velocities))
+        self.ctrl[:, ids.gripper_ctrl] = traj.opening / 1000
         self.times = traj.t.tolist()
         self.frames = np.flatnonzero((np.arange(n) % self.record_every == 0)
                                      | (np.arange(n) == n - 1))
@@ -548,19 +557,24 @@ class _Simulation:
                 self.grasps.closed(t, ended)
             if nxt.line != ended.line and isinstance(self.statements.get(nxt.line), Open):
                 self.grasps.opening(t, nxt)
-        self.seg = self.traj.segments[self.seg_index[0]]
+        self._segment(self.seg_index[0])
+
+    def _segment(self, i: int) -> None:
+        """Segment ``i`` is the current one; ``seg_end`` is when a boundary is next due."""
+        segments = self.traj.segments
+        self.seg = segments[i]
+        self.seg_end = _segment_end(self.seg) if i + 1 < len(segments) else math.inf
 
     def step(self, k: int) -> int:
         """Drive control step ``k`` and watch it; returns the line it belongs to."""
-        m, d, ids = self.m, self.d, self.ids
+        d = self.d
         t = self.times[k]
-        if t >= _segment_end(self.seg) and self.seg_index[0] + 1 < len(self.traj.segments):
+        if t >= self.seg_end:
             self._boundaries(t)
         seg = self.seg
-        d.ctrl[ids.arm_ctrl] = self.ctrl[k]
-        d.ctrl[ids.gripper_ctrl] = self.grip[k]
-        mujoco.mj_step(m, d, self.substeps)
-        self.torques[k] = d.qfrc_actuator[ids.arm_dof]
+        d.ctrl[:] = self.ctrl[k]
+        mujoco.mj_step(self.m, d, self.substeps)
+        self.torques[k] = d.qfrc_actuator[self.ids.arm_dof]
         if self.recorded[k]:
             if not np.all(np.isfinite(d.qpos)):
                 raise SimulationError(f"the simulation diverged at t = {t:.2f} s (line {seg.line})")
