@@ -235,11 +235,18 @@ def perturb_scene(scene: Scene, perturbation: Perturbation, seed: int | None) ->
     return replace(scene, parts=tuple(parts))
 
 
+def _index(addresses: list[int]) -> slice | list[int]:
+    """The addresses as a slice when they are consecutive (a slice of a MuJoCo array is a
+    view, much cheaper than picking the elements, and reads the same numbers)."""
+    a = [int(i) for i in addresses]
+    return slice(a[0], a[0] + len(a)) if a == list(range(a[0], a[0] + len(a))) else a
+
+
 class _Ids:
     def __init__(self, m: mujoco.MjModel, scene: Scene) -> None:
-        self.arm_q = [m.joint(j).qposadr[0] for j in model.ARM_JOINTS]
-        self.arm_dof = np.array([m.joint(j).dofadr[0] for j in model.ARM_JOINTS])
-        self.finger_q = [m.joint(j).qposadr[0] for j in model.FINGER_JOINTS]
+        self.arm_q = _index([m.joint(j).qposadr[0] for j in model.ARM_JOINTS])
+        self.arm_dof = _index([m.joint(j).dofadr[0] for j in model.ARM_JOINTS])
+        self.finger_q = _index([m.joint(j).qposadr[0] for j in model.FINGER_JOINTS])
         self.fingers = [m.body(j).id for j in model.FINGER_JOINTS]
         self.parts = {p.name: m.body(p.name).id for p in scene.parts}
         self.part_of_body = {b: n for n, b in self.parts.items()}
@@ -249,6 +256,10 @@ class _Ids:
         self.gripper_ctrl = m.actuator(model.GRIPPER_ACTUATOR).id
         part_bodies = set(self.parts.values())
         self.is_arm = np.array([b != 0 and b not in part_bodies for b in range(m.nbody)])
+        # Per geom: 1 on the arm, 2 static (the world body's), else 0; a contact between
+        # the arm and a static geom is the one whose two codes multiply to 2.
+        body = m.geom_bodyid
+        self.arm_or_static = np.where(self.is_arm[body], 1, np.where(body == 0, 2, 0))
         # Nodes of the grip graph: parts by name, fingers as ("finger", 0 | 1).
         self.node_of_body: dict[int, object] = dict(self.part_of_body)
         for k, b in enumerate(self.fingers):
@@ -267,11 +278,12 @@ def _contact_bodies(m, d) -> np.ndarray:
 
 def _arm_collisions(m, d, ids: _Ids) -> set[tuple[str, str]]:
     """(arm body, static geom) pairs in contact: the arm touching the table or a fixture."""
-    bodies = _contact_bodies(m, d)
-    if not len(bodies):
+    if d.ncon == 0:
         return set()
-    mask = (ids.is_arm[bodies[:, 0]] & (bodies[:, 1] == 0)) | (
-        ids.is_arm[bodies[:, 1]] & (bodies[:, 0] == 0))
+    mask = ids.arm_or_static[d.contact.geom[: d.ncon]].prod(axis=1) == 2
+    if not mask.any():  # the usual case, told by one look-up
+        return set()
+    bodies = _contact_bodies(m, d)
     hits = set()
     for i in np.flatnonzero(mask):
         g1, g2 = d.contact.geom[i]
@@ -317,6 +329,11 @@ def part_pose(name: str, pos: np.ndarray, quat: np.ndarray) -> PartPose:
                     number, residual)
 
 
+#: A squared distance (mm^2) below this lies within PLACE_TOLERANCE_MM whatever the
+#: rounding of its sum.
+_WELL_WITHIN = (PLACE_TOLERANCE_MM - 1e-6) ** 2
+
+
 class _GraspMonitor:
     """Which parts the fingers hold, and what happens to them: grasps, missed grasps and
     releases at statement boundaries; drops while held; after the run, parts that moved
@@ -333,6 +350,7 @@ class _GraspMonitor:
         self.index = {p: i for i, p in enumerate(self.names)}
         self.bodies = np.array(list(ids.parts.values()), dtype=int)
         self.left = np.array([self.start[n] for n in self.names]).reshape(-1, 3)
+        self.free = np.ones(len(self.names), dtype=bool)  # not held, in the same order
         # part -> (time, line, statement) when it strayed more than PLACE_TOLERANCE_MM
         # from where it was left (its start, or its last release)
         self.strayed: dict[str, tuple[float, int, str]] = {}
@@ -347,6 +365,7 @@ class _GraspMonitor:
             self.held[p] = _in_tcp_frame(self.d, self.ids, self.ids.parts[p])
             self.strayed.pop(p, None)
             self._add(EventKind.GRASP, t, seg.line, p, seg.text)
+        self._held_changed()
         if not grasped:
             self._add(EventKind.MISSED, t, seg.line, "",
                       f"{seg.text}: the fingers closed on nothing")
@@ -360,6 +379,7 @@ class _GraspMonitor:
             self._add(EventKind.RELEASE, t, seg.line, p, seg.text)
         self.held.clear()
         self.lost_since.clear()
+        self._held_changed()
 
     def watch(self, t: float, seg) -> None:
         """A held part that slipped more than :data:`SLIP_MM` or has not been squeezed
@@ -383,12 +403,20 @@ class _GraspMonitor:
                 self._add(EventKind.DROP, t, seg.line, p, f"{seg.text}: part {p} dropped ({why})")
                 del self.held[p]
                 self.lost_since.pop(p, None)
+                self._held_changed()
+
+    def _held_changed(self) -> None:
+        """Keep :attr:`free` (the parts not held, as a mask) up to date."""
+        self.free = np.array([p not in self.held for p in self.names], dtype=bool)
 
     def _watch_strays(self, t: float, seg) -> None:
         """Note when each part not held strays from where it was left; one back within
         tolerance has not strayed (the moment kept is when it left for good)."""
         off = self.d.xpos[self.bodies] * 1000 - self.left
-        dist = np.sqrt(np.einsum("ij,ij->i", off, off))
+        squares = np.einsum("ij,ij->i", off, off)
+        if not self.strayed and squares[self.free].max(initial=0.0) < _WELL_WITHIN:
+            return  # every part well within tolerance, and none had strayed
+        dist = np.sqrt(squares)
         edge = np.abs(dist - PLACE_TOLERANCE_MM) < 1e-9
         if edge.any():
             # At the tolerance's edge the norm of the one vector decides, so that the
@@ -397,13 +425,10 @@ class _GraspMonitor:
                 dist[i] = np.linalg.norm(off[i])
         far = dist > PLACE_TOLERANCE_MM
         # Only the parts whose verdict may change: those far now, and those strayed.
-        for i in np.flatnonzero(far).tolist():
-            p = self.names[i]
-            if p not in self.held:
-                self.strayed.setdefault(p, (t, seg.line, seg.text))
-        for p in [p for p in self.strayed if p not in self.held]:
-            if not far[self.index[p]]:
-                del self.strayed[p]
+        for i in np.flatnonzero(far & self.free).tolist():
+            self.strayed.setdefault(self.names[i], (t, seg.line, seg.text))
+        for p in [p for p in self.strayed if self.free[self.index[p]] and not far[self.index[p]]]:
+            del self.strayed[p]
 
     def finish(self, t_end: float, last, final: dict[str, PartPose]) -> None:
         """Where the parts ended against where they were left (or started); ``last`` is
@@ -452,7 +477,7 @@ class _PoseRecorder:
         n, nb = len(frames), m.nbody - 1
         self.times = np.zeros(n)
         self.positions, self.quaternions = np.zeros((n, nb, 3)), np.zeros((n, nb, 4))
-        self.joints, self.opening = np.zeros((n, len(ids.arm_q))), np.zeros(n)
+        self.joints, self.opening = np.zeros((n, len(model.ARM_JOINTS))), np.zeros(n)
         self.joints_cmd, self.opening_cmd = traj.joints[frames], traj.opening[frames]
         self.rows = 0
 
@@ -527,9 +552,9 @@ class _Simulation:
         self.times = traj.t.tolist()
         self.frames = np.flatnonzero((np.arange(n) % self.record_every == 0)
                                      | (np.arange(n) == n - 1))
-        self.recorded = np.zeros(n, dtype=bool)
-        self.recorded[self.frames] = True
-        self.recorded = self.recorded.tolist()
+        recorded = np.zeros(n, dtype=bool)
+        recorded[self.frames] = True
+        self.recorded = recorded.tolist()  # a list: the cheapest look-up a step
         # qfrc_actuator of every step (the servo's force plus the gravity compensation
         # routed through it); the peak torques are its largest magnitudes.
         self.torques = np.zeros((n, len(model.ARM_JOINTS)))
@@ -576,7 +601,7 @@ class _Simulation:
         mujoco.mj_step(self.m, d, self.substeps)
         self.torques[k] = d.qfrc_actuator[self.ids.arm_dof]
         if self.recorded[k]:
-            if not np.all(np.isfinite(d.qpos)):
+            if not np.isfinite(d.qpos).all():
                 raise SimulationError(f"the simulation diverged at t = {t:.2f} s (line {seg.line})")
             self.recorder.record()
             self.collisions.watch(t, seg)
@@ -602,7 +627,7 @@ class _Simulation:
 
     def peak(self) -> np.ndarray:
         """The largest torque magnitude (N m) of each arm joint over the run."""
-        return np.maximum(np.zeros(self.torques.shape[1]), np.abs(self.torques).max(axis=0))
+        return np.abs(self.torques).max(axis=0)
 
 
 def execute(
