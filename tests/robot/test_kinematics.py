@@ -108,3 +108,42 @@ def test_bad_values_raise():
         K.inverse((float("nan"), 0, 0, 0, 0))
     with pytest.raises(KinematicsError, match="base axis"):
         K.inverse((0, 0, 300, -90, 0))
+
+
+def _scalar_path(poses, prefer):
+    out = []
+    for pose in poses:
+        prefer = K.inverse(pose, prefer=prefer)
+        out.append(prefer)
+    return out
+
+
+def test_inverse_path_is_inverse_pose_by_pose():
+    rng = np.random.default_rng(7)
+    targets = [t for t in _workspace_poses() if K.reachable(t)]
+    for _ in range(40):
+        a, b = (np.array(targets[i]) for i in rng.choice(len(targets), 2, replace=False))
+        poses = a + np.linspace(0, 1, 60)[:, None] * (b - a)
+        prefer = K.inverse(a)
+        try:
+            expected = _scalar_path(poses, prefer)
+        except KinematicsError as exc:
+            with pytest.raises(KinematicsError) as got:
+                list(K.inverse_path(poses, prefer=prefer))
+            assert str(got.value) == str(exc)
+            continue
+        assert list(K.inverse_path(poses, prefer=prefer)) == expected  # the same floats
+
+
+def test_inverse_path_raises_what_inverse_raises_at_the_first_bad_pose():
+    poses = [(300, 0, 50, -90, 0), (300, 0, 50, -90, 200), (600, 0, 10, -90, 0)]
+    solved = []
+    with pytest.raises(KinematicsError, match=r"roll joint 200\.0 deg.*target \(X 300"):
+        for q in K.inverse_path(poses, prefer=[0, 60, 60, 90, 0]):
+            solved.append(q)
+    assert len(solved) == 1
+    with pytest.raises(KinematicsError, match="not a finite"):
+        list(K.inverse_path([(300, 0, 50, -90, 0), (float("nan"), 0, 0, 0, 0)],
+                            prefer=[0, 60, 60, 90, 0]))
+    with pytest.raises(KinematicsError, match=r"X 600\.0.*out of reach"):
+        list(K.inverse_path(poses[2:], prefer=[0, 60, 60, 90, 0]))
