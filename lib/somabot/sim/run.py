@@ -235,11 +235,18 @@ def perturb_scene(scene: Scene, perturbation: Perturbation, seed: int | None) ->
     return replace(scene, parts=tuple(parts))
 
 
+def _index(addresses: list[int]) -> slice | list[int]:
+    """The addresses as a slice when they are consecutive (a slice of a MuJoCo array is a
+    view, much cheaper than picking the elements, and reads the same numbers)."""
+    a = [int(i) for i in addresses]
+    return slice(a[0], a[0] + len(a)) if a == list(range(a[0], a[0] + len(a))) else a
+
+
 class _Ids:
     def __init__(self, m: mujoco.MjModel, scene: Scene) -> None:
-        self.arm_q = [m.joint(j).qposadr[0] for j in model.ARM_JOINTS]
-        self.arm_dof = np.array([m.joint(j).dofadr[0] for j in model.ARM_JOINTS])
-        self.finger_q = [m.joint(j).qposadr[0] for j in model.FINGER_JOINTS]
+        self.arm_q = _index([m.joint(j).qposadr[0] for j in model.ARM_JOINTS])
+        self.arm_dof = _index([m.joint(j).dofadr[0] for j in model.ARM_JOINTS])
+        self.finger_q = _index([m.joint(j).qposadr[0] for j in model.FINGER_JOINTS])
         self.fingers = [m.body(j).id for j in model.FINGER_JOINTS]
         self.parts = {p.name: m.body(p.name).id for p in scene.parts}
         self.part_of_body = {b: n for n, b in self.parts.items()}
@@ -249,6 +256,10 @@ class _Ids:
         self.gripper_ctrl = m.actuator(model.GRIPPER_ACTUATOR).id
         part_bodies = set(self.parts.values())
         self.is_arm = np.array([b != 0 and b not in part_bodies for b in range(m.nbody)])
+        # Per geom: 1 on the arm, 2 static (the world body's), else 0; a contact between
+        # the arm and a static geom is the one whose two codes multiply to 2.
+        body = m.geom_bodyid
+        self.arm_or_static = np.where(self.is_arm[body], 1, np.where(body == 0, 2, 0))
         # Nodes of the grip graph: parts by name, fingers as ("finger", 0 | 1).
         self.node_of_body: dict[int, object] = dict(self.part_of_body)
         for k, b in enumerate(self.fingers):
@@ -267,11 +278,12 @@ def _contact_bodies(m, d) -> np.ndarray:
 
 def _arm_collisions(m, d, ids: _Ids) -> set[tuple[str, str]]:
     """(arm body, static geom) pairs in contact: the arm touching the table or a fixture."""
-    bodies = _contact_bodies(m, d)
-    if not len(bodies):
+    if d.ncon == 0:
         return set()
-    mask = (ids.is_arm[bodies[:, 0]] & (bodies[:, 1] == 0)) | (
-        ids.is_arm[bodies[:, 1]] & (bodies[:, 0] == 0))
+    mask = ids.arm_or_static[d.contact.geom[: d.ncon]].prod(axis=1) == 2
+    if not mask.any():  # the usual case, told by one look-up
+        return set()
+    bodies = _contact_bodies(m, d)
     hits = set()
     for i in np.flatnonzero(mask):
         g1, g2 = d.contact.geom[i]
@@ -289,11 +301,11 @@ def _gripped(m, d, ids: _Ids) -> set[str]:
     if not len(bodies):
         return set()
     pairs = bodies[ids.is_gripper_node[bodies].all(axis=1)]
-    for b1, b2 in np.unique(np.sort(pairs, axis=1), axis=0):
-        nodes = [ids.node_of_body[int(b)] for b in (b1, b2)]
-        if nodes[0] != nodes[1]:
-            links.setdefault(nodes[0], set()).add(nodes[1])
-            links.setdefault(nodes[1], set()).add(nodes[0])
+    for b1, b2 in set(map(tuple, pairs.tolist())):
+        n1, n2 = ids.node_of_body[b1], ids.node_of_body[b2]
+        if n1 != n2:
+            links.setdefault(n1, set()).add(n2)
+            links.setdefault(n2, set()).add(n1)
     left, right = ("finger", 0), ("finger", 1)
     seen, todo = {left}, [left]
     while todo:
@@ -317,6 +329,11 @@ def part_pose(name: str, pos: np.ndarray, quat: np.ndarray) -> PartPose:
                     number, residual)
 
 
+#: A squared distance (mm^2) below this lies within PLACE_TOLERANCE_MM whatever the
+#: rounding of its sum.
+_WELL_WITHIN = (PLACE_TOLERANCE_MM - 1e-6) ** 2
+
+
 class _GraspMonitor:
     """Which parts the fingers hold, and what happens to them: grasps, missed grasps and
     releases at statement boundaries; drops while held; after the run, parts that moved
@@ -328,6 +345,12 @@ class _GraspMonitor:
         self.lost_since: dict[str, float] = {}
         self.released: dict[str, tuple[np.ndarray, int]] = {}  # part -> (position mm, line)
         self.start = {n: d.xpos[b] * 1000 for n, b in ids.parts.items()}
+        # The same as rows, in the order of ids.parts: where each part was left (mm).
+        self.names = list(ids.parts)
+        self.index = {p: i for i, p in enumerate(self.names)}
+        self.bodies = np.array(list(ids.parts.values()), dtype=int)
+        self.left = np.array([self.start[n] for n in self.names]).reshape(-1, 3)
+        self.free = np.ones(len(self.names), dtype=bool)  # not held, in the same order
         # part -> (time, line, statement) when it strayed more than PLACE_TOLERANCE_MM
         # from where it was left (its start, or its last release)
         self.strayed: dict[str, tuple[float, int, str]] = {}
@@ -342,6 +365,7 @@ class _GraspMonitor:
             self.held[p] = _in_tcp_frame(self.d, self.ids, self.ids.parts[p])
             self.strayed.pop(p, None)
             self._add(EventKind.GRASP, t, seg.line, p, seg.text)
+        self._held_changed()
         if not grasped:
             self._add(EventKind.MISSED, t, seg.line, "",
                       f"{seg.text}: the fingers closed on nothing")
@@ -350,10 +374,12 @@ class _GraspMonitor:
         """An ``OPEN`` begins: every held part is released where it is now."""
         for p in list(self.held):
             self.released[p] = (self.d.xpos[self.ids.parts[p]] * 1000, seg.line)
+            self.left[self.index[p]] = self.released[p][0]
             self.strayed.pop(p, None)
             self._add(EventKind.RELEASE, t, seg.line, p, seg.text)
         self.held.clear()
         self.lost_since.clear()
+        self._held_changed()
 
     def watch(self, t: float, seg) -> None:
         """A held part that slipped more than :data:`SLIP_MM` or has not been squeezed
@@ -377,20 +403,32 @@ class _GraspMonitor:
                 self._add(EventKind.DROP, t, seg.line, p, f"{seg.text}: part {p} dropped ({why})")
                 del self.held[p]
                 self.lost_since.pop(p, None)
+                self._held_changed()
 
-    def _left_at(self, p: str) -> np.ndarray:
-        return self.released[p][0] if p in self.released else self.start[p]
+    def _held_changed(self) -> None:
+        """Keep :attr:`free` (the parts not held, as a mask) up to date."""
+        self.free = np.array([p not in self.held for p in self.names], dtype=bool)
 
     def _watch_strays(self, t: float, seg) -> None:
         """Note when each part not held strays from where it was left; one back within
         tolerance has not strayed (the moment kept is when it left for good)."""
-        for p, b in self.ids.parts.items():
-            if p in self.held:
-                continue
-            if np.linalg.norm(self.d.xpos[b] * 1000 - self._left_at(p)) > PLACE_TOLERANCE_MM:
-                self.strayed.setdefault(p, (t, seg.line, seg.text))
-            else:
-                self.strayed.pop(p, None)
+        off = self.d.xpos[self.bodies] * 1000 - self.left
+        squares = np.einsum("ij,ij->i", off, off)
+        if not self.strayed and squares[self.free].max(initial=0.0) < _WELL_WITHIN:
+            return  # every part well within tolerance, and none had strayed
+        dist = np.sqrt(squares)
+        edge = np.abs(dist - PLACE_TOLERANCE_MM) < 1e-9
+        if edge.any():
+            # At the tolerance's edge the norm of the one vector decides, so that the
+            # verdict does not hang on the order of the sum's rounding.
+            for i in np.flatnonzero(edge):
+                dist[i] = np.linalg.norm(off[i])
+        far = dist > PLACE_TOLERANCE_MM
+        # Only the parts whose verdict may change: those far now, and those strayed.
+        for i in np.flatnonzero(far & self.free).tolist():
+            self.strayed.setdefault(self.names[i], (t, seg.line, seg.text))
+        for p in [p for p in self.strayed if self.free[self.index[p]] and not far[self.index[p]]]:
+            del self.strayed[p]
 
     def finish(self, t_end: float, last, final: dict[str, PartPose]) -> None:
         """Where the parts ended against where they were left (or started); ``last`` is
@@ -429,37 +467,52 @@ class _CollisionMonitor:
 
 
 class _PoseRecorder:
-    """Every body's pose, and the arm's measured and commanded joints and opening."""
+    """Every body's pose, and the arm's measured and commanded joints and opening, at
+    the control steps ``frames`` (written into arrays made once for the whole run)."""
 
-    def __init__(self, m, d, ids: _Ids, traj: Trajectory, t_start: float) -> None:
-        self.d, self.ids, self.traj, self.t_start = d, ids, traj, t_start
+    def __init__(self, m, d, ids: _Ids, traj: Trajectory, t_start: float,
+                 frames: np.ndarray) -> None:
+        self.d, self.ids, self.t_start = d, ids, t_start
         self.bodies = tuple(m.body(i).name for i in range(1, m.nbody))
-        self.rows: list[tuple] = []
+        n, nb = len(frames), m.nbody - 1
+        self.times = np.zeros(n)
+        self.positions, self.quaternions = np.zeros((n, nb, 3)), np.zeros((n, nb, 4))
+        self.joints, self.opening = np.zeros((n, len(model.ARM_JOINTS))), np.zeros(n)
+        self.joints_cmd, self.opening_cmd = traj.joints[frames], traj.opening[frames]
+        self.rows = 0
 
-    def record(self, k: int) -> None:
-        d, traj = self.d, self.traj
-        self.rows.append((
-            d.time - self.t_start,  # the state's own time (the end of control step k)
-            d.xpos[1:].copy() * 1000, d.xquat[1:].copy(),
-            np.degrees(d.qpos[self.ids.arm_q]), traj.joints[k],
-            float(d.qpos[self.ids.finger_q].sum()) * 1000, traj.opening[k],
-        ))
+    def record(self) -> None:
+        """Record the state now, as the next of the frames."""
+        d, i = self.d, self.rows
+        self.times[i] = d.time - self.t_start  # the state's own time (the end of its step)
+        np.multiply(d.xpos[1:], 1000, out=self.positions[i])
+        self.quaternions[i] = d.xquat[1:]
+        np.degrees(d.qpos[self.ids.arm_q], out=self.joints[i])
+        self.opening[i] = float(d.qpos[self.ids.finger_q].sum()) * 1000
+        self.rows += 1
 
     def log(self) -> PoseLog:
-        cols = [np.array(c) for c in zip(*self.rows)]
-        return PoseLog(cols[0], self.bodies, *cols[1:])
+        n = self.rows
+        return PoseLog(self.times[:n], self.bodies, self.positions[:n], self.quaternions[:n],
+                       self.joints[:n], self.joints_cmd[:n], self.opening[:n],
+                       self.opening_cmd[:n])
 
 
 def _statement_boundaries(traj: Trajectory, t: float, index: list[int]):
     """Advance over the segments that end by time ``t``: yields ``(ended, next)`` for each
     step from one statement to the next (the final rest counts as a step of its own)."""
     segments = traj.segments
-    while index[0] + 1 < len(segments) and t >= segments[index[0]].t1 - 1e-9:
+    while index[0] + 1 < len(segments) and t >= _segment_end(segments[index[0]]):
         ended = segments[index[0]]
         index[0] += 1
         nxt = segments[index[0]]
         if ended.line != nxt.line or nxt.kind == "hold":
             yield ended, nxt
+
+
+def _segment_end(seg) -> float:
+    """When a segment counts as ended (a round-off before its end time)."""
+    return seg.t1 - 1e-9
 
 
 def _check_runnable(program: Program, scene: Scene) -> None:
@@ -487,8 +540,24 @@ class _Simulation:
         self.record_every = max(1, round(record_dt / CONTROL_DT))
         self.events: list[Event] = []
         self.seg_index = [0]
-        # qfrc_actuator: the servo's force plus the gravity compensation routed through it.
-        self.peak = np.zeros(len(model.ARM_JOINTS))
+        self._segment(0)
+        n, ids = len(traj.t), self.ids
+        # The whole run's controls at once, a row a step: the arm's set-points in radians
+        # with the velocity feed-forward, the gripper's in metres, any other actuator
+        # where the keyframe left it.
+        self.ctrl = np.tile(self.d.ctrl, (n, 1))
+        self.ctrl[:, ids.arm_ctrl] = (np.radians(traj.joints)
+                                      + ids.kv_over_kp * np.radians(traj.velocities))
+        self.ctrl[:, ids.gripper_ctrl] = traj.opening / 1000
+        self.times = traj.t.tolist()
+        self.frames = np.flatnonzero((np.arange(n) % self.record_every == 0)
+                                     | (np.arange(n) == n - 1))
+        recorded = np.zeros(n, dtype=bool)
+        recorded[self.frames] = True
+        self.recorded = recorded.tolist()  # a list: the cheapest look-up a step
+        # qfrc_actuator of every step (the servo's force plus the gravity compensation
+        # routed through it); the peak torques are its largest magnitudes.
+        self.torques = np.zeros((n, len(model.ARM_JOINTS)))
 
     def _poses(self) -> dict[str, PartPose]:
         d = self.d
@@ -503,7 +572,7 @@ class _Simulation:
         mujoco.mj_step(m, d, max(1, round(PRE_SETTLE_S / m.opt.timestep)))
         self.grasps = _GraspMonitor(m, d, ids, self.events)
         self.collisions = _CollisionMonitor(m, d, ids, self.events)
-        self.recorder = _PoseRecorder(m, d, ids, traj, d.time)
+        self.recorder = _PoseRecorder(m, d, ids, traj, d.time, self.frames)
         return self._poses()
 
     def _boundaries(self, t: float) -> None:
@@ -513,22 +582,28 @@ class _Simulation:
                 self.grasps.closed(t, ended)
             if nxt.line != ended.line and isinstance(self.statements.get(nxt.line), Open):
                 self.grasps.opening(t, nxt)
+        self._segment(self.seg_index[0])
+
+    def _segment(self, i: int) -> None:
+        """Segment ``i`` is the current one; ``seg_end`` is when a boundary is next due."""
+        segments = self.traj.segments
+        self.seg = segments[i]
+        self.seg_end = _segment_end(self.seg) if i + 1 < len(segments) else math.inf
 
     def step(self, k: int) -> int:
         """Drive control step ``k`` and watch it; returns the line it belongs to."""
-        m, d, ids, traj = self.m, self.d, self.ids, self.traj
-        t = float(traj.t[k])
-        self._boundaries(t)
-        seg = traj.segments[self.seg_index[0]]
-        d.ctrl[ids.arm_ctrl] = (np.radians(traj.joints[k])
-                                + ids.kv_over_kp * np.radians(traj.velocities[k]))
-        d.ctrl[ids.gripper_ctrl] = traj.opening[k] / 1000
-        mujoco.mj_step(m, d, self.substeps)
-        np.maximum(self.peak, np.abs(d.qfrc_actuator[ids.arm_dof]), out=self.peak)
-        if k % self.record_every == 0 or k == len(traj.t) - 1:
-            if not np.all(np.isfinite(d.qpos)):
+        d = self.d
+        t = self.times[k]
+        if t >= self.seg_end:
+            self._boundaries(t)
+        seg = self.seg
+        d.ctrl[:] = self.ctrl[k]
+        mujoco.mj_step(self.m, d, self.substeps)
+        self.torques[k] = d.qfrc_actuator[self.ids.arm_dof]
+        if self.recorded[k]:
+            if not np.isfinite(d.qpos).all():
                 raise SimulationError(f"the simulation diverged at t = {t:.2f} s (line {seg.line})")
-            self.recorder.record(k)
+            self.recorder.record()
             self.collisions.watch(t, seg)
             self.grasps.watch(t, seg)
         return seg.line
@@ -548,7 +623,11 @@ class _Simulation:
         self.events.sort(key=lambda e: e.time)  # what the end found, at when it happened
         return RunResult(initial, final, self.events, self.recorder.log(), self.traj,
                          self.d.time - self.recorder.t_start, wall, self.m,
-                         dict(zip(model.ARM_JOINTS, (float(v) for v in self.peak))))
+                         dict(zip(model.ARM_JOINTS, (float(v) for v in self.peak()))))
+
+    def peak(self) -> np.ndarray:
+        """The largest torque magnitude (N m) of each arm joint over the run."""
+        return np.abs(self.torques).max(axis=0)
 
 
 def execute(
