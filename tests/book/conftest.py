@@ -111,13 +111,24 @@ def chromium_path() -> str:
     return path
 
 
-@pytest.fixture(scope="session")
-def browser(chromium_path):
+@pytest.fixture(scope="module")
+def _browser(chromium_path):
+    # One Chromium per test module, closed at its end: a session's browser outlived the
+    # book's tests, its GPU process (software WebGL, at a raised priority, 5.9 GB after
+    # the 3D pages) taking three quarters of a core from every test after them.
     with cdp.Chromium(chromium_path) as chrome:
         page = chrome.new_page()
         page.set_viewport(1280, 900)
         yield page
         page.close()
+
+
+@pytest.fixture
+def browser(_browser):
+    """The module's page, left on ``about:blank`` after each test (no 3D scene of one test
+    drawing frames through the next)."""
+    yield _browser
+    _browser.navigate("about:blank", settle=0)
 
 
 def pytest_terminal_summary(terminalreporter):
