@@ -118,13 +118,15 @@ def test_the_command_line_on_a_full_disk_names_the_file(tmp_path):
     """``run --html`` with writes failing after 64 kB: the run's results printed, then
     one line naming the file, exit 2, no truncated report."""
     out = tmp_path / "replay.html"
-
-    def limit():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (1 << 16, resource.RLIM_INFINITY))
-
-    proc = subprocess.run([SOMABOT, "run", "ab", "--html", str(out)], capture_output=True,
-                          text=True, timeout=600, preexec_fn=limit,
+    # The limit is set by a small program that then becomes somabot (exec), not by a
+    # preexec_fn: Python code run between fork and exec in this threaded process can
+    # deadlock on a lock another thread held at the fork (it did once, for 600 s).
+    limited = ("import os, resource, signal, sys\n"
+               "signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n"
+               "resource.setrlimit(resource.RLIMIT_FSIZE, (1 << 16, resource.RLIM_INFINITY))\n"
+               "os.execv(sys.argv[1], sys.argv[1:])\n")
+    proc = subprocess.run([sys.executable, "-c", limited, SOMABOT, "run", "ab", "--html",
+                           str(out)], capture_output=True, text=True, timeout=600,
                           env=dict(os.environ, MUJOCO_GL="egl"))
     assert proc.returncode == 2, (proc.returncode, proc.stderr[-2000:])
     lines = proc.stderr.strip().splitlines()
