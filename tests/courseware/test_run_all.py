@@ -6,13 +6,16 @@ an error are the answer and test cells nbgrader tags ``raises-exception``.
 
 The runs are as ``nbgrader validate`` makes them (``NBGRADER_EXECUTION=validate``:
 pictures, viewers and the long simulations skipped, every computation that uses an
-answer done); two kernels at a time.
+answer done); two kernels at a time, each driven from a process of its own: two
+notebook clients in threads of one process now and then missed a kernel's reply until
+their 300 s timeout (jupyter_client's asyncio sockets, one event loop per thread).
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import re
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 
 import nbclient
 import pytest
@@ -25,13 +28,18 @@ FRAME = re.compile(r'File "|Traceback|\.py"|^\s*\^+\s*$|-{10,}|Cell In\[')
 CASES = [(a, gid) for a in present_assignments() for gid in MISTAKES.get(a, {})]
 
 
-def _run(assignment: str, grade_id: str):
-    nb = with_mistake(assignment, grade_id)
-    folder = REPO / "solutions" / assignment
+def _run(case: tuple[str, str]):
+    """The notebook with the mistake, executed; or the error that stopped it (as a
+    RuntimeError: it comes back from another process)."""
+    nb = with_mistake(*case)
+    folder = REPO / "solutions" / case[0]
     client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
                                      resources={"metadata": {"path": str(folder)}})
-    client.execute()  # raises CellExecutionError on an error in an untagged cell
-    return nb
+    try:
+        client.execute()  # raises CellExecutionError on an error in an untagged cell
+    except Exception as exc:  # noqa: BLE001 - reported by the test of that case
+        return case, RuntimeError(f"{type(exc).__name__}: {exc}")
+    return case, nb
 
 
 @pytest.fixture(scope="module")
@@ -41,20 +49,12 @@ def runs(request):
     for key, value in env().items():
         mp.setenv(key, value)
     mp.setenv("NBGRADER_EXECUTION", "validate")
-    out = {}
-
-    def one(case):
-        try:
-            return case, _run(*case)
-        except Exception as exc:  # noqa: BLE001 - reported by the test of that case
-            return case, exc
-
     wanted = {(item.callspec.params["assignment"], item.callspec.params["grade_id"])
               for item in request.session.items
               if item.module is request.module and hasattr(item, "callspec")}
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        for case, result in pool.map(one, [c for c in CASES if c in wanted]):
-            out[case] = result
+    # spawn: a fresh interpreter, not a fork of this threaded test worker
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        out = dict(pool.map(_run, [c for c in CASES if c in wanted]))
     yield out
     mp.undo()
 
