@@ -1,7 +1,8 @@
 """Random buildable plans of the built-in figures, each built in MuJoCo (run by hand).
 
     python benchmarks/bench_random_plans.py [--plans 100] [--last-turn 65] [--seed 7]
-                                            [--jobs 2] [--minutes M] [--write] [figures ...]
+                                            [--jobs 2] [--minutes M] [--json FILE] [--write]
+                                            [figures ...]
 
 Draws, with a fixed seed, ``--plans`` of the figures' buildable solutions as drawn
 (:func:`somabot.pipeline.plan.solution_verdicts`), ``--last-turn`` of them among those
@@ -9,10 +10,11 @@ whose routes need a last turn (a code that ends in the assembly) and the rest am
 others, spread over the figures in turn; builds each as drawn
 (:func:`~somabot.pipeline.plan.plan_for`, then :func:`~somabot.pipeline.execute.simulate`)
 and prints one line per plan and a table per figure: plans assembled, the worst piece's
-distance and angle from its place, and the runs in which a joint's motor reached its
-torque limit (:data:`somabot.sim.model.TORQUE_LIMITS`). The goals: every plan
-assembled, every piece within 1.0 mm and 1.5 deg (half the 2 mm / 3 deg check) and no
-joint at its limit. Physics is deterministic: the numbers do not depend on the machine's
+distance from its place as its last ``OPEN`` left it (``released_mm`` of the run's
+checkpoints), its distance and angle at the end, and the runs in which a joint's motor
+reached its torque limit (:data:`somabot.sim.model.TORQUE_LIMITS`). The goals: every
+plan assembled, every piece released within 0.5 mm and still within 1.0 mm and 1.5 deg
+at the end (half the 2 mm / 3 deg check), and no joint at its limit. Physics is deterministic: the numbers do not depend on the machine's
 load, only the wall time does. ``--write`` writes the table into the README
 (:mod:`docs_blocks`), for the whole default draw only.
 
@@ -26,9 +28,11 @@ keeps the run's peak torques (``peak_torque_nm``) besides the joints at their li
 from __future__ import annotations
 
 import argparse
+import json
 import random
 import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 from docs_blocks import ROOT, markdown_table, write_block
 
@@ -100,13 +104,19 @@ def _build(job: tuple[str, dict, bool]) -> dict:
     pieces = run["pieces"]
     worst_mm = max(p["position_error_mm"] for p in pieces)
     worst_deg = max(p["angle_error_deg"] for p in pieces)
+    worst = max(pieces, key=lambda p: p["position_error_mm"])["piece"]
+    # Each piece as its last OPEN, the one into the assembly, left it.
+    placed = {c["part"]: c for c in run["checkpoints"]}
+    released_mm = max(c["released_mm"] for c in placed.values())
+    released_deg = max(c["released_deg"] for c in placed.values())
     saturated = sorted(j for j, t in run["peak_torque_nm"].items()
                        if t >= SATURATED * TORQUE_LIMITS[j])
     turns = [f"{p}:{ap.routes[p].last_turn.code}" for p in ap.sequence
              if ap.routes[p].last_turn is not None]
     return {"figure": name, "last_turn": turning, "turns": turns, "success": run["success"],
             "peak_torque_nm": run["peak_torque_nm"],
-            "worst_mm": worst_mm, "worst_deg": worst_deg, "saturated": saturated,
+            "worst_mm": worst_mm, "worst_deg": worst_deg, "worst_piece": worst,
+            "released_mm": released_mm, "released_deg": released_deg, "saturated": saturated,
             "failed": (run["failed_step"] or {}).get("text"),
             "sim_seconds": run["sim_seconds"], "wall": time.perf_counter() - began}
 
@@ -121,6 +131,8 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--write", action="store_true",
                     help="write the table into README.md (the whole default draw only)")
+    ap.add_argument("--json", type=Path, default=None, metavar="FILE",
+                    help="also write every plan's result to FILE (JSON)")
     ap.add_argument("--minutes", type=float, default=None,
                     help="stop after this long, with the table of the plans built so far")
     args = ap.parse_args()
@@ -139,7 +151,8 @@ def main() -> None:
             results.append(r)
             mark = "built " if r["success"] else "FAILED"
             print(f"{k:3d} {mark} {r['figure']:10s} worst {r['worst_mm']:.2f} mm "
-                  f"{r['worst_deg']:.2f} deg  last turns {' '.join(r['turns']) or '-'}"
+                  f"{r['worst_deg']:.2f} deg ({r['worst_piece']}), released "
+                  f"{r['released_mm']:.2f} mm {r['released_deg']:.2f} deg  last turns {' '.join(r['turns']) or '-'}"
                   f"{'  at the limit: ' + ','.join(r['saturated']) if r['saturated'] else ''}"
                   f"{'  (' + r['failed'] + ')' if r['failed'] else ''}", flush=True)
             if args.minutes is not None and time.monotonic() - began > 60 * args.minutes:
@@ -149,6 +162,8 @@ def main() -> None:
         pool.shutdown(cancel_futures=True)  # the plans being built finish; no new one
     print()
     print(table(results))
+    if args.json is not None:
+        args.json.write_text(json.dumps(results, indent=1) + "\n")
     if args.write:
         if len(results) < len(drawn):
             raise SystemExit("not written: the README's table is of the whole draw")
@@ -162,13 +177,16 @@ def table(results: list[dict]) -> str:
     for name in sorted({r["figure"] for r in results}, key=list(FIGURES).index) + [None]:
         rs = [r for r in results if name is None or r["figure"] == name]
         within = sum(r["worst_mm"] <= 1.0 and r["worst_deg"] <= 1.5 for r in rs)
+        released = sum(r["released_mm"] <= 0.5 for r in rs)
         rows.append([name or "**all**", str(len(rs)), str(sum(r["last_turn"] for r in rs)),
                      str(sum(r["success"] for r in rs)),
+                     f"{max(r['released_mm'] for r in rs):.2f} mm", str(released),
                      f"{max(r['worst_mm'] for r in rs):.2f} mm, "
                      f"{max(r['worst_deg'] for r in rs):.2f}°",
                      str(within), str(sum(bool(r["saturated"]) for r in rs))])
-    return markdown_table(["figure", "plans", "with a last turn", "assembled", "worst piece",
-                           "within 1.0 mm / 1.5°", "a joint at its limit"], "lrrrlrr", rows)
+    return markdown_table(["figure", "plans", "with a last turn", "assembled",
+                           "worst released", "released within 0.5 mm", "worst piece at the end",
+                           "within 1.0 mm / 1.5°", "a joint at its limit"], "lrrrlrlrr", rows)
 
 if __name__ == "__main__":
     main()

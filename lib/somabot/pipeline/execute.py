@@ -151,17 +151,19 @@ def pose_errors(piece: str, pose: int, origin, positions, quats) -> tuple[np.nda
 
 @dataclass(frozen=True)
 class CheckpointCheck:
-    """A checkpoint followed through the run: the largest errors while the piece stood
-    there (from the end of the checkpoint's ``OPEN`` until the fingers next closed on
-    it, or the run ended), and when and during which line it first left tolerance
-    (``None``: it never did; ``left_line`` is the checkpoint's own line if it was off
-    from the start)."""
+    """A checkpoint followed through the run: the errors as the ``OPEN`` left the piece
+    (``released_*``, at its end) and the largest while it stood there (until the fingers
+    next closed on it, or the run ended), and when and during which line it first left
+    tolerance (``None``: it never did; ``left_line`` is the checkpoint's own line if it
+    was off from the start)."""
 
     checkpoint: Checkpoint
     position_error_mm: float
     angle_error_deg: float
     left_at: float | None = None
     left_line: int | None = None
+    released_mm: float = 0.0
+    released_deg: float = 0.0
 
     @property
     def ok(self) -> bool:
@@ -172,6 +174,8 @@ class CheckpointCheck:
         return {"line": cp.line, "part": cp.part, "step": cp.step, "ok": self.ok,
                 "position_error_mm": round(self.position_error_mm, 3),
                 "angle_error_deg": round(self.angle_error_deg, 3),
+                "released_mm": round(self.released_mm, 3),
+                "released_deg": round(self.released_deg, 3),
                 "left_at": None if self.left_at is None else round(self.left_at, 3),
                 "left_line": self.left_line}
 
@@ -206,7 +210,7 @@ def follow_checkpoints(result: RunResult, checkpoints) -> list[CheckpointCheck]:
             left_at = float(log.times[frames[off[0]]])
             left_line = cp.line if off[0] == 0 else result.line_at(left_at)
         out.append(CheckpointCheck(cp, float(dist.max()), float(angle.max()), left_at,
-                                   left_line))
+                                   left_line, float(dist[0]), float(angle[0])))
     return out
 
 
