@@ -52,7 +52,7 @@ from somabot.assembly.pieces import PIECES
 from somabot.pipeline import plan as planning
 from somabot.pipeline import program as programs
 from somabot.pipeline import reorient, workspace
-from somabot.pipeline.execute import GAP_MM, marked_cell, marked_position, pedestal_fixture
+from somabot.pipeline.execute import marked_cell, marked_position, pedestal_fixture
 from somabot.pipeline.reorient import (
     LAST_TURN_CODES,
     Cell,
@@ -196,13 +196,14 @@ def z_program(pose: int, code: str):
     final = apply(pose, code)
     closing = code_manipulation(code).grasp_closing
     step = Step(code, pose, final, Grip((deep,), closing))
-    here = workspace.interim_place(cells).origin
+    up = workspace.vertical_axis(final)  # Z's cubes keep full height along it
+    here = workspace.standing(workspace.interim_place(cells).origin, pose, up)
     final_origin = workspace.assembly_origin(target)
     w = programs._Writer()
     w.b.comment(f"Z: square it up, then code {code} onto one end")
     programs._squeeze(w, "Z", pose, cells, here, programs._across(closing))
     safe_z = 5 * workcell.UNIT + programs.LIFT_MARGIN
-    programs._last_turn(w, "Z", step, cells, here, target, final_origin, safe_z,
+    programs._last_turn(w, "Z", step, cells, here, target, final_origin, up, safe_z,
                         "Z onto one end")
     w.b.blank().move("HOME")
     text = programs._paced(w.b.text())
@@ -213,10 +214,11 @@ def z_program(pose: int, code: str):
             x, y, _ = workspace.cell_position(final_origin, c)
             h = c[2] * workcell.UNIT
             fixtures.append(Fixture(f"block{len(fixtures)}", (x, y, h / 2),
-                                    (workcell.UNIT - GAP_MM,) * 2 + (h,)))
+                                    (workcell.UNIT - workcell.GAP_MM,) * 2 + (h,)))
     part = Part("Z", tuple(float(v) for v in marked_position("Z", pose, here)),
-                tuple(quaternion(orientation(pose).matrix)), tuple(ref), marked_cell("Z"))
-    scene = Scene((part,), tuple(fixtures), gap=GAP_MM)
+                tuple(quaternion(orientation(pose).matrix)), tuple(ref), marked_cell("Z"),
+                gap_axes=tuple(i != up for i in range(3)))
+    scene = Scene((part,), tuple(fixtures), gap=workcell.GAP_MM)
     goal = marked_position("Z", final, final_origin)
     # the lever about the pair (long pads) and about the cube at the tips (today's pads)
     levers = (Grip(tuple(sorted((deep, shallow))), closing).lever(cells),

@@ -28,6 +28,11 @@ UNIT = 20.0
 #: The gripper's largest opening between the pads (mm): a run of cubes can be gripped
 #: across only if its length x :data:`UNIT` is less than this.
 SPREAD_MM = 75.0
+#: Clearance between neighbouring pieces' cubes (mm, :attr:`somabot.sim.scene.Scene.gap`):
+#: a cube is this much narrower than the grid along the two of its part's axes that lie
+#: horizontal in the assembly, so that a part lowered between others does not jam, and
+#: full height along the third, so that stacked parts stand at the grid's heights.
+GAP_MM = 1.0
 
 # -- the interim place -----------------------------------------------------------------
 

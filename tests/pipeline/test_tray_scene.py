@@ -3,8 +3,9 @@ lie horizontal where its route ends, and keep full height along the one upright 
 
 from somabot.assembly.figures import builtin_figure
 from somabot.assembly.pieces import PIECE_LETTERS
-from somabot.pipeline.execute import tray_scene, vertical_axis
+from somabot.pipeline.execute import tray_scene
 from somabot.pipeline.plan import plan_of
+from somabot.pipeline.workspace import vertical_axis
 
 
 def test_full_height_along_the_axis_upright_at_the_end_of_the_route():

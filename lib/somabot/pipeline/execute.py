@@ -22,8 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from somabot import workcell
+from somabot.workcell import GAP_MM
 from somabot.assembly.pieces import PIECE_COLOURS, PIECE_LETTERS, PIECES, colour_rgb
 from somabot.pipeline import workspace
+from somabot.pipeline.workspace import standing, vertical_axis
 from somabot.pipeline.plan import AssemblyPlan
 from somabot.pipeline.program import Checkpoint, ProgramText, write_program
 from somabot.pipeline.reorient import posed
@@ -36,11 +38,6 @@ from somabot.sim.scene import Fixture, Part, Scene, pedestal
 #: Tolerances of the final check: position (mm) and angle (deg) (:mod:`somabot.workcell`).
 POSITION_TOLERANCE_MM = workcell.PART_POSITION_TOLERANCE_MM
 ANGLE_TOLERANCE_DEG = workcell.PART_ANGLE_TOLERANCE_DEG
-
-#: Clearance between neighbouring pieces' cubes (mm, :attr:`somabot.sim.scene.Scene.gap`):
-#: a cube is this much narrower than the 20 mm grid along the two axes that lie
-#: horizontal in the assembly, and full height along the third.
-GAP_MM = 1.0
 
 #: Colours of the pieces (RGB floats): the one palette of the 2D plots.
 COLOURS = {p: colour_rgb(c) for p, c in PIECE_COLOURS.items()}
@@ -65,23 +62,19 @@ def pedestal_fixture() -> Fixture:
     return pedestal(workcell.PART_PEDESTAL)
 
 
-def vertical_axis(pose: int) -> int:
-    """The part's own axis that stands vertical in orientation ``pose``."""
-    return int(np.argmax(np.abs(orientation(pose).matrix[:, 2])))
-
-
 def tray_scene(ap: AssemblyPlan | None = None) -> Scene:
     """The seven pieces in their tray slots, and the pedestal. With a plan, each piece
     lies in the tray pose the plan chose for it (without one, in its reference pose) and
     its cubes keep full height along the axis that will stand vertical in the assembly:
     the vertical of the pose its route ends in, which may be another of the poses that
-    look like the plan's (a symmetric piece) with another of its own axes upright."""
+    look like the plan's (a symmetric piece) with another of its own axes upright. It
+    rests on the tray where it stands on its cubes (:func:`~workspace.standing`)."""
     parts = []
     for p in PIECE_LETTERS:
         up = vertical_axis(ap.routes[p].final) if ap is not None else None
         pose = ap.routes[p].initial if ap is not None else workspace.TRAY_ORIENTATION
         cells = posed(sorted(PIECES[p]), pose)
-        origin = workspace.tray_place(p, cells).origin
+        origin = standing(workspace.tray_place(p, cells).origin, pose, up)
         parts.append(
             Part(
                 p,

@@ -36,6 +36,7 @@ from somabot.assembly.grasp import GraspScan
 from somabot.assembly.pieces import PIECES
 from somabot.errors import PlanError
 from somabot.pipeline import workspace
+from somabot.pipeline.workspace import standing, vertical_axis
 from somabot.pipeline.plan import AssemblyPlan
 from somabot.pipeline.reorient import (
     Grip,
@@ -184,7 +185,10 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
         route = ap.routes[part]
         orient = route.initial  # the part's tray pose, chosen by the planner
         cells = posed(ref, orient)
-        here = workspace.tray_place(part, cells).origin
+        # Its cubes keep full height along the axis upright in the assembly: where
+        # another axis stands upright, the part stands lower (workspace.standing).
+        upright = vertical_axis(route.final)
+        here = standing(workspace.tray_place(part, cells).origin, orient, upright)
         placed = sorted(ap.plan.parts[part])
         mins = np.min(np.array(placed), axis=0)
         final_origin = tuple(np.asarray(site) + mins * UNIT)
@@ -193,14 +197,14 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
             here = _to_interim_place(w, part, route, cells, here, safe_z, which)
         for step in route.steps:
             _squeeze(w, part, orient, cells, here, _across(step.grip.closing))
-            here, cells = _code_step(w, part, step, cells, here, ref)
+            here, cells = _code_step(w, part, step, cells, here, ref, upright)
             orient = step.final
         if route.last_turn is not None:
             # 3'. the last turn ends in the assembly, where the parts below hold it
             step = route.last_turn
             _squeeze(w, part, orient, cells, here, _across(step.grip.closing))
             _last_turn(w, part, step, cells, here, normalize(np.array(placed)), final_origin,
-                       safe_z, f"{which}: into the assembly by its last turn")
+                       upright, safe_z, f"{which}: into the assembly by its last turn")
             continue
         # 3. into the assembly with the scanned grasp
         _into_assembly(w, part, ap.report.scan_of(part), orient, cells, here, mins, site,
@@ -231,7 +235,7 @@ def _to_interim_place(w: _Writer, part: str, route, cells, here, safe_z: float,
     code's run if it can be gripped so). Returns its origin there."""
     orient = route.initial
     grip = _carry_grip(route.all_steps[0].grip, cells)
-    dest = workspace.interim_place(cells).origin
+    dest = standing(workspace.interim_place(cells).origin, orient, vertical_axis(route.final))
     src_w, dst_w = _cells_world(here, cells), _cells_world(dest, cells)
     closing = np.asarray(grip.closing, float)
     _squeeze(w, part, orient, cells, here, _across(closing))
@@ -315,10 +319,12 @@ def _held(grip: Grip) -> str:
             "behind (toward the palm)")
 
 
-def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells) -> _Turn:
+def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells,
+                    upright: int) -> _Turn:
     """Grasp as the code's first symbol says, lift, pitch and roll as the others say.
     The TCP goes on the centre of the grip's run: for a grip two cubes deep, the cube
-    at the finger tips (the one behind it sits between the fingers, toward the palm)."""
+    at the finger tips (the one behind it sits between the fingers, toward the palm).
+    ``upright``: the part's own axis that keeps full height (:func:`workspace.standing`)."""
     m = code_manipulation(step.code)
     (p0, r0), (p1, r1) = wrist_angles(step.code)
     after = turned(cells, step.code)
@@ -326,7 +332,7 @@ def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells) -> _T
         raise AssertionError(f"part {part}: code {step.code} does not take orientation "
                              f"{step.initial} to orientation {step.final}")
     x0, y0, z0 = _centre(_cells_world(origin, cells)[c] for c in step.grip.cells)
-    rest_origin = workspace.interim_place(new_cells).origin
+    rest_origin = standing(workspace.interim_place(new_cells).origin, step.final, upright)
     new_w = _cells_world(rest_origin, new_cells)
     rest = _centre(new_w[after[c]] for c in step.grip.cells)
     x1, y1, z1 = rest
@@ -349,7 +355,7 @@ def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells) -> _T
     return _Turn([*b0, a], pk, lf, tn, rest, rest_origin, (p1, r1), after, extent)
 
 
-def _code_step(w: _Writer, part: str, step, cells, origin, ref):
+def _code_step(w: _Writer, part: str, step, cells, origin, ref, upright: int):
     """One code at the interim place. Returns the part's new origin and cells."""
     m = code_manipulation(step.code)
     w.comment(
@@ -361,7 +367,7 @@ def _code_step(w: _Writer, part: str, step, cells, origin, ref):
     )
     # where the part's cubes go: the new orientation resting at the interim place
     new_cells = posed(ref, step.final)
-    t = _grasp_and_turn(w, part, step, cells, origin, new_cells)
+    t = _grasp_and_turn(w, part, step, cells, origin, new_cells, upright)
     x1, y1, z1 = t.rest
     p1, r1 = t.wrist
     za1 = _highest_reachable([(x1, y1, p1, r1)], z1 + APPROACH + t.extent * UNIT, z1 + 20)
@@ -388,7 +394,7 @@ def _carry_grip(grip: Grip, cells) -> Grip:
 
 
 def _last_turn(w: _Writer, part: str, step, cells, origin, target_cells, final_origin,
-               safe_z: float, what: str) -> None:
+               upright: int, safe_z: float, what: str) -> None:
     """The last code of a part's route, ending in the assembly: grasp, lift and turn at
     the interim place exactly as the code does there (the motion known to work), then
     carry the part over to its place and lower it top-down onto the parts below."""
@@ -398,7 +404,7 @@ def _last_turn(w: _Writer, part: str, step, cells, origin, target_cells, final_o
               f"{_held(step.grip)} at the interim place, turn the gripper to "
               f"vertical there (roll {90 * m.roll_quarters:+d} deg), carry it over and "
               "lower it top-down into its place")
-    t = _grasp_and_turn(w, part, step, cells, origin, target_cells)
+    t = _grasp_and_turn(w, part, step, cells, origin, target_cells, upright)
     xt, yt, _ = t.rest
     p1, r1 = t.wrist
     final_w = _cells_world(final_origin, target_cells)

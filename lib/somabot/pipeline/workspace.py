@@ -29,9 +29,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from somabot import workcell
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES
-from somabot.workcell import UNIT
+from somabot.rotation.orientations import orientation
+from somabot.workcell import GAP_MM, UNIT
 
 #: Tray slots: piece -> (base angle deg, radius mm): one arc at 350 mm, 16 deg (98 mm)
 #: apart. A part picked at the table must lie within ~300-400 mm of the base: nearer,
@@ -88,6 +91,22 @@ def interim_place(cells) -> Place:
         "interim",
         (INTERIM_GRASP_X - xmin * UNIT, INTERIM_Y - (cy - 0.5) * UNIT, PEDESTAL_TOP + UNIT / 2),
     )
+
+
+def vertical_axis(pose: int) -> int:
+    """The part's own axis that stands vertical in orientation ``pose``."""
+    return int(np.argmax(np.abs(orientation(pose).matrix[:, 2])))
+
+
+def standing(origin, pose: int, upright: int | None) -> tuple[float, float, float]:
+    """Where a part with its cell (0, 0, 0) placed at ``origin`` on the grid really stands
+    on a surface in orientation ``pose``, when its cubes keep full height only along its
+    own axis ``upright`` (:data:`~somabot.workcell.GAP_MM`; ``None``: along none): half a
+    gap lower if another of its axes is vertical, on cubes a gap short of the grid."""
+    x, y, z = origin
+    if vertical_axis(pose) != upright:
+        z -= GAP_MM / 2
+    return (x, y, z)
 
 
 def assembly_origin(figure_cells) -> tuple[float, float, float]:
