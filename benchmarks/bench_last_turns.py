@@ -1,28 +1,96 @@
 """How reliably the robot builds plans that need a last turn (run by hand).
 
     python benchmarks/bench_last_turns.py [cube throne tower] [--plans 8] [--seed 1]
-                                          [--kind last-turn|under]
+                                          [--kind last-turn|under] [--jobs 2] [--write]
 
 For each figure, draws ``--plans`` of its buildable solutions that need at least one
 last turn (a code that ends in the assembly), or with ``--kind under`` one code whose
 horizontal gripper holds a run with cubes of the part above it (the hand is behind the
 run, so they pass between the fingers), builds each in MuJoCo as drawn
 (:func:`somabot.pipeline.plan.plan_for`) and prints, per plan, the last turns (piece,
-code, cubes held, lever in units) and whether every piece ended within 2 mm and 3 deg.
-The planner prefers solutions without a last turn; this measures the ones it would
-take when there is no other (and the ones a student's hand-made plan may need).
+code, cubes held, lever in units), whether every piece ended within 2 mm and 3 deg, and
+the worst piece. The planner prefers solutions without a last turn; this measures the
+ones it would take when there is no other (and the ones a student's hand-made plan may
+need). ``--write`` writes the summary into the README's sentence for the two draws it
+shows (:data:`README_DRAWS`, :mod:`docs_blocks`).
 """
 
 from __future__ import annotations
 
 import argparse
 import random
+from concurrent.futures import ProcessPoolExecutor
+
+from docs_blocks import ROOT, write_block
 
 from somabot.assembly.figures import Plan, builtin_figure
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES
 from somabot.pipeline import plan as planning
 from somabot.pipeline.execute import simulate
 from somabot.pipeline.reorient import posed, turned
+
+#: The draws whose summaries the README shows: block name -> (kind, seed, figures).
+README_DRAWS = {
+    "benchmarks/bench_last_turns.py:last-turn": (
+        "last-turn", 2, ("cube", "throne", "tower", "chair", "well", "skyscraper")),
+    "benchmarks/bench_last_turns.py:under": ("under", 1, ("tower", "cube", "canal")),
+}
+
+
+def _wanted(kind: str):
+    return (lambda r: r.last_turn is not None) if kind == "last-turn" else _under
+
+
+def _drawn(name: str, kind: str, plans: int, seed: int) -> tuple[int, list]:
+    """How many of the figure's buildable solutions are of the kind, and ``plans`` of
+    them drawn with ``seed``."""
+    problem, verdicts, _, orders = planning.solution_verdicts(builtin_figure(name))
+    wanted, found = _wanted(kind), []
+    for label in sorted(verdicts):
+        if verdicts[label] != planning.BUILDABLE:
+            continue
+        solution = problem.decode_labels(label)
+        routes = planning.choose_routes(solution, orders[label])
+        if any(wanted(r) for r in routes.values()):
+            found.append(solution)
+    random.Random(seed).shuffle(found)
+    return len(found), found[:plans]
+
+
+def _build(job: tuple[str, dict, str]) -> dict:
+    name, solution, kind = job
+    plan = planning.plan_for(Plan(name, {p: solution[p] for p in PIECE_LETTERS}))
+    run = simulate(plan).to_dict()
+    turns = []
+    for p in plan.sequence:
+        route = plan.routes[p]
+        for t in ([route.last_turn] if kind == "last-turn" else route.all_steps):
+            if t is None or (kind == "under" and not under_own_cubes(p, t)):
+                continue
+            cells = posed(sorted(PIECES[p]), t.initial)
+            turns.append(f"{p} {t.code} on {len(t.grip.cells)} cube(s), lever "
+                         f"{t.grip.lever(cells):.2f}")
+    return {"figure": name, "success": run["success"], "turns": turns,
+            "failed": None if run["success"] else run["failed_step"]["text"],
+            "worst_mm": max(c["position_error_mm"] for c in run["pieces"]),
+            "worst_deg": max(c["angle_error_deg"] for c in run["pieces"])}
+
+
+def summary(results: list[dict], figures) -> str:
+    """One line: how many were built, of which figures, and the worst piece."""
+    counts = {f: sum(r["figure"] == f for r in results) for f in figures}
+    counts = {f: n for f, n in counts.items() if n}
+    names = list(counts)
+    listed = f"{', '.join(names[:-1])} and {names[-1]}" if len(names) > 1 else names[0]
+    if len(names) == 1:
+        each = f"{counts[names[0]]} of the {listed}"
+    elif len(set(counts.values())) == 1:
+        each = f"{next(iter(counts.values()))} each of the {listed}"
+    else:
+        each = ", ".join(f"{n} of the {f}" for f, n in counts.items())
+    return (f"{sum(r['success'] for r in results)} of {len(results)} ({each}; the worst "
+            f"piece {max(r['worst_mm'] for r in results):.2f} mm, "
+            f"{max(r['worst_deg'] for r in results):.2f}°)")
 
 
 def main() -> None:
@@ -31,40 +99,35 @@ def main() -> None:
     ap.add_argument("--plans", type=int, default=8)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--kind", choices=["last-turn", "under"], default="last-turn")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--write", action="store_true",
+                    help="write the summary into the README (its two draws only)")
     args = ap.parse_args()
-    wanted = (lambda r: r.last_turn is not None) if args.kind == "last-turn" else _under
-    built = tried = 0
+    block = next((b for b, d in README_DRAWS.items()
+                  if d == (args.kind, args.seed, tuple(args.figures))), None)
+    if args.write and (block is None or args.plans != 8):
+        ap.error("--write writes the README's draws only: "
+                 + "; ".join(f"--kind {k} --seed {s} --plans 8 {' '.join(f)}"
+                             for k, s, f in README_DRAWS.values()))
+    what = "a last turn" if args.kind == "last-turn" else "a grip under the part's cubes"
+    jobs = []
     for name in args.figures:
-        problem, verdicts, _, orders = planning.solution_verdicts(builtin_figure(name))
-        turning = []
-        for label in sorted(verdicts):
-            if verdicts[label] != planning.BUILDABLE:
-                continue
-            solution = problem.decode_labels(label)
-            routes = planning.choose_routes(solution, orders[label])
-            if any(wanted(r) for r in routes.values()):
-                turning.append(solution)
-        random.Random(args.seed).shuffle(turning)
-        what = "a last turn" if args.kind == "last-turn" else "a grip under the part's cubes"
-        print(f"{name}: {len(turning)} buildable solutions need {what}; "
-              f"building {min(args.plans, len(turning))}", flush=True)
-        for solution in turning[:args.plans]:
-            plan = planning.plan_for(Plan(name, {p: solution[p] for p in PIECE_LETTERS}))
-            run = simulate(plan).to_dict()
-            turns = []
-            for p in plan.sequence:
-                route = plan.routes[p]
-                for t in ([route.last_turn] if args.kind == "last-turn" else route.all_steps):
-                    if t is None or (args.kind == "under" and not under_own_cubes(p, t)):
-                        continue
-                    cells = posed(sorted(PIECES[p]), t.initial)
-                    turns.append(f"{p} {t.code} on {len(t.grip.cells)} cube(s), lever "
-                                 f"{t.grip.lever(cells):.2f}")
-            tried, built = tried + 1, built + run["success"]
-            why = "" if run["success"] else f"  ({run['failed_step']['text']})"
-            print(f"  {'built ' if run['success'] else 'FAILED'} {'; '.join(turns)}{why}",
-                  flush=True)
-    print(f"built {built} of {tried} plans")
+        count, drawn = _drawn(name, args.kind, args.plans, args.seed)
+        print(f"{name}: {count} buildable solutions need {what}; building {len(drawn)}",
+              flush=True)
+        jobs += [(name, solution, args.kind) for solution in drawn]
+    with ProcessPoolExecutor(args.jobs) as pool:
+        results = []
+        for r in pool.map(_build, jobs):
+            results.append(r)
+            why = f"  ({r['failed']})" if r["failed"] else ""
+            print(f"  {r['figure']:10s} {'built ' if r['success'] else 'FAILED'} "
+                  f"worst {r['worst_mm']:.2f} mm {r['worst_deg']:.2f} deg  "
+                  f"{'; '.join(r['turns'])}{why}", flush=True)
+    line = summary(results, args.figures)
+    print(f"built {line}")
+    if args.write:
+        write_block(ROOT / "README.md", block, line)
 
 
 def under_own_cubes(piece: str, step) -> bool:

@@ -14,9 +14,10 @@ distance from its place as its last ``OPEN`` left it (``released_mm`` of the run
 checkpoints), its distance and angle at the end, and the runs in which a joint's motor
 reached its torque limit (:data:`somabot.sim.model.TORQUE_LIMITS`). The goals: every
 plan assembled, every piece released within 0.5 mm and still within 1.0 mm and 1.5 deg
-at the end (half the 2 mm / 3 deg check), and no joint at its limit. Physics is deterministic: the numbers do not depend on the machine's
-load, only the wall time does. ``--write`` writes the table into the README
-(:mod:`docs_blocks`), for the whole default draw only.
+at the end (half the 2 mm / 3 deg check), and no joint at its limit. Physics is
+deterministic: the numbers do not depend on the machine's load, only the wall time does.
+``--write`` writes the table into the README (:mod:`docs_blocks`), for the whole default
+draw only; ``--json FILE`` also saves every plan's result.
 
 The shoulder reached its limit in 23 of the 100 seed-7 plans, in short moves with the
 arm stretched out over the interim place, until the assembly programs were paced
@@ -152,7 +153,8 @@ def main() -> None:
             mark = "built " if r["success"] else "FAILED"
             print(f"{k:3d} {mark} {r['figure']:10s} worst {r['worst_mm']:.2f} mm "
                   f"{r['worst_deg']:.2f} deg ({r['worst_piece']}), released "
-                  f"{r['released_mm']:.2f} mm {r['released_deg']:.2f} deg  last turns {' '.join(r['turns']) or '-'}"
+                  f"{r['released_mm']:.2f} mm {r['released_deg']:.2f} deg  "
+                  f"last turns {' '.join(r['turns']) or '-'}"
                   f"{'  at the limit: ' + ','.join(r['saturated']) if r['saturated'] else ''}"
                   f"{'  (' + r['failed'] + ')' if r['failed'] else ''}", flush=True)
             if args.minutes is not None and time.monotonic() - began > 60 * args.minutes:

@@ -1,6 +1,6 @@
 """Which share of a figure's solutions, each drawn as a plan, the robot builds (run by hand).
 
-    python benchmarks/bench_turned_plans.py [FIGURE ...] [--every N]
+    python benchmarks/bench_turned_plans.py [FIGURE ...] [--every N] [--write]
 
 Every solution of the figure (default: the cube), in the plain search's order, is given
 to :func:`somabot.pipeline.plan.plan_for` as a drawn plan: the robot builds it as drawn,
@@ -9,7 +9,8 @@ it. Printed per figure: the solutions tried, how many were built as drawn, turne
 refused, the share built, which face the turned ones stand on, and the seconds per plan.
 ``--every N`` tries every N-th solution only. These are the numbers of the README's
 "What the robot builds" and of docs/pipeline.md, "A given plan is built as drawn, else
-turned".
+turned": ``--write`` writes them there (:mod:`docs_blocks`), for every solution of the
+cube only.
 """
 
 from __future__ import annotations
@@ -18,10 +19,15 @@ import argparse
 import time
 from collections import Counter
 
+from docs_blocks import ROOT, write_block
+
 from somabot.assembly import exact_cover
 from somabot.assembly.figures import Plan, builtin_figure
 from somabot.errors import PlanError
 from somabot.pipeline.plan import plan_for
+
+#: The blocks this benchmark writes.
+BLOCK = "benchmarks/bench_turned_plans.py"
 
 
 def measure(name: str, every: int = 1) -> dict:
@@ -46,20 +52,44 @@ def measure(name: str, every: int = 1) -> dict:
     return out
 
 
+def summary(m: dict) -> str:
+    """One line: built of tried, as drawn and turned, refused."""
+    n, drawn = m["tried"], m["as_drawn"]
+    return (f"{drawn + m['turned']:,} of {n:,} ({100 * (drawn + m['turned']) / n:.1f} %): "
+            f"{drawn:,} as drawn ({100 * drawn / n:.1f} %) and {m['turned']:,} turned, "
+            f"{m['refused']:,} refused")
+
+
+def faces(m: dict) -> str:
+    """Which face the turned plans stand on, most first, and the CPU per plan."""
+    listed = ", ".join(f"{c:,} onto {f}" for f, c in m["faces"].most_common())
+    return f"{listed}; {1000 * m['seconds'] / m['tried']:.0f} ms CPU per plan"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("figures", nargs="*", default=["cube"])
     ap.add_argument("--every", type=int, default=1, help="try every N-th solution only")
+    ap.add_argument("--write", action="store_true",
+                    help="write the README's and docs/pipeline.md's numbers (the cube, "
+                         "every solution)")
     args = ap.parse_args()
+    if args.write and (args.figures != ["cube"] or args.every != 1):
+        ap.error("--write writes the numbers of every solution of the cube: no figure "
+                 "named, no --every")
     print(f"{'figure':<11} {'tried':>6} {'as drawn':>8} {'turned':>7} {'refused':>7} "
           f"{'built':>7}  CPU s/plan  turned ones stand on")
     for name in args.figures:
         m = measure(name, max(1, args.every))
         n = m["tried"]
         share = f"{100 * (m['as_drawn'] + m['turned']) / n:6.1f}%" if n else "     -"
-        faces = ", ".join(f"{f} {c}" for f, c in sorted(m["faces"].items()))
+        stands = ", ".join(f"{f} {c}" for f, c in sorted(m["faces"].items()))
         print(f"{name:<11} {n:>6} {m['as_drawn']:>8} {m['turned']:>7} {m['refused']:>7} "
-              f"{share}  {m['seconds'] / max(n, 1):10.3f}  {faces}", flush=True)
+              f"{share}  {m['seconds'] / max(n, 1):10.3f}  {stands}", flush=True)
+        if args.write:
+            write_block(ROOT / "README.md", BLOCK, summary(m))
+            write_block(ROOT / "docs" / "pipeline.md", BLOCK, summary(m))
+            write_block(ROOT / "docs" / "pipeline.md", f"{BLOCK}:faces", faces(m))
 
 
 if __name__ == "__main__":

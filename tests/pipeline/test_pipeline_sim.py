@@ -207,6 +207,12 @@ def test_report_json_contract(cube_plan, tmp_path):
     assert [c["line"] for c in data["checkpoints"]] == [
         cp.line for cp in write_program(cube_plan).checkpoints]
     assert all(c["ok"] and c["left_at"] is None for c in data["checkpoints"])
+    # Where the program leaves a part on the way (the tray, the interim place), the part
+    # stands where the program picks it next: 0.37 mm at most; 0.81 mm when the program
+    # took every height from the grid, not where a part on a narrowed axis stands.
+    placed = {c["part"]: c["line"] for c in data["checkpoints"]}
+    away = [c for c in data["checkpoints"] if c["line"] != placed[c["part"]]]
+    assert len(away) > 7 and max(c["released_mm"] for c in away) < 0.5
     # The cube is built within the motors' limits: every joint worked, none saturated.
     from somabot.sim.model import TORQUE_LIMITS
 

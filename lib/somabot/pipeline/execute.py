@@ -22,13 +22,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from somabot import workcell
-from somabot.workcell import GAP_MM
 from somabot.assembly.pieces import PIECE_COLOURS, PIECE_LETTERS, PIECES, colour_rgb
 from somabot.pipeline import workspace
-from somabot.pipeline.workspace import standing, vertical_axis
 from somabot.pipeline.plan import AssemblyPlan
 from somabot.pipeline.program import Checkpoint, ProgramText, write_program
 from somabot.pipeline.reorient import posed
+from somabot.pipeline.workspace import standing, vertical_axis
 from somabot.robot.language import parse
 from somabot.rotation.objects import equivalent_orientations
 from somabot.rotation.orientations import angle_between, from_quaternion, orientation, quaternion
@@ -86,7 +85,7 @@ def tray_scene(ap: AssemblyPlan | None = None) -> Scene:
                 gap_axes=tuple(i != up for i in range(3)),
             )
         )
-    return Scene(tuple(parts), (pedestal_fixture(),), gap=GAP_MM)
+    return Scene(tuple(parts), (pedestal_fixture(),), gap=workcell.GAP_MM)
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,6 @@ from somabot.assembly.grasp import GraspScan
 from somabot.assembly.pieces import PIECES
 from somabot.errors import PlanError
 from somabot.pipeline import workspace
-from somabot.pipeline.workspace import standing, vertical_axis
 from somabot.pipeline.plan import AssemblyPlan
 from somabot.pipeline.reorient import (
     Grip,
@@ -46,6 +45,7 @@ from somabot.pipeline.reorient import (
     top_grips,
     turned,
 )
+from somabot.pipeline.workspace import standing, vertical_axis
 from somabot.robot import kinematics
 from somabot.robot.language import Move, ProgramBuilder, parse
 from somabot.robot.motions import (
@@ -194,7 +194,7 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
         final_origin = tuple(np.asarray(site) + mins * UNIT)
         which = f"part {part} ({k}/{len(ap.sequence)})"
         if route.all_steps:  # 1. to the interim place
-            here = _to_interim_place(w, part, route, cells, here, safe_z, which)
+            here = _to_interim_place(w, part, route, cells, here, upright, safe_z, which)
         for step in route.steps:
             _squeeze(w, part, orient, cells, here, _across(step.grip.closing))
             here, cells = _code_step(w, part, step, cells, here, ref, upright)
@@ -229,13 +229,13 @@ def _paced(text: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _to_interim_place(w: _Writer, part: str, route, cells, here, safe_z: float,
-                      which: str):
+def _to_interim_place(w: _Writer, part: str, route, cells, here, upright: int,
+                      safe_z: float, which: str):
     """Carry a part from the tray to the interim place, gripped from above (the first
     code's run if it can be gripped so). Returns its origin there."""
     orient = route.initial
     grip = _carry_grip(route.all_steps[0].grip, cells)
-    dest = standing(workspace.interim_place(cells).origin, orient, vertical_axis(route.final))
+    dest = standing(workspace.interim_place(cells).origin, orient, upright)
     src_w, dst_w = _cells_world(here, cells), _cells_world(dest, cells)
     closing = np.asarray(grip.closing, float)
     _squeeze(w, part, orient, cells, here, _across(closing))
