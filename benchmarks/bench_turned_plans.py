@@ -26,8 +26,9 @@ from somabot.assembly.figures import Plan, builtin_figure
 from somabot.errors import PlanError
 from somabot.pipeline.plan import plan_for
 
-#: The blocks this benchmark writes.
+#: The blocks this benchmark writes: the counts, and the faces the turned plans stand on.
 BLOCK = "benchmarks/bench_turned_plans.py"
+FACES_BLOCK = "benchmarks/bench_turned_plans.py:faces"
 
 
 def measure(name: str, every: int = 1) -> dict:
@@ -89,7 +90,7 @@ def main() -> None:
         if args.write:
             write_block(ROOT / "README.md", BLOCK, summary(m))
             write_block(ROOT / "docs" / "pipeline.md", BLOCK, summary(m))
-            write_block(ROOT / "docs" / "pipeline.md", f"{BLOCK}:faces", faces(m))
+            write_block(ROOT / "docs" / "pipeline.md", FACES_BLOCK, faces(m))
 
 
 if __name__ == "__main__":
