@@ -152,10 +152,10 @@ class CheckpointCheck:
     checkpoint: Checkpoint
     position_error_mm: float
     angle_error_deg: float
+    released_mm: float
+    released_deg: float
     left_at: float | None = None
     left_line: int | None = None
-    released_mm: float = 0.0
-    released_deg: float = 0.0
 
     @property
     def ok(self) -> bool:
@@ -201,8 +201,8 @@ def follow_checkpoints(result: RunResult, checkpoints) -> list[CheckpointCheck]:
         if len(off):
             left_at = float(log.times[frames[off[0]]])
             left_line = cp.line if off[0] == 0 else result.line_at(left_at)
-        out.append(CheckpointCheck(cp, float(dist.max()), float(angle.max()), left_at,
-                                   left_line, float(dist[0]), float(angle[0])))
+        out.append(CheckpointCheck(cp, float(dist.max()), float(angle.max()),
+                                   float(dist[0]), float(angle[0]), left_at, left_line))
     return out
 
 
