@@ -78,14 +78,13 @@ def _build(job: tuple[str, dict, str]) -> dict:
 
 def summary(results: list[dict], figures) -> str:
     """One line: how many were built, of which figures, and the worst piece."""
-    counts = {f: sum(r["figure"] == f for r in results) for f in figures}
-    counts = {f: n for f, n in counts.items() if n}
+    if not results:
+        return "0 of 0"
+    counts = {f: n for f in figures if (n := sum(r["figure"] == f for r in results))}
     names = list(counts)
-    listed = f"{', '.join(names[:-1])} and {names[-1]}" if len(names) > 1 else names[0]
-    if len(names) == 1:
-        each = f"{counts[names[0]]} of the {listed}"
-    elif len(set(counts.values())) == 1:
-        each = f"{next(iter(counts.values()))} each of the {listed}"
+    if len(names) > 1 and len(set(counts.values())) == 1:
+        each = (f"{counts[names[0]]} each of the {', '.join(names[:-1])} and "
+                f"{names[-1]}")
     else:
         each = ", ".join(f"{n} of the {f}" for f, n in counts.items())
     return (f"{sum(r['success'] for r in results)} of {len(results)} ({each}; the worst "

@@ -27,7 +27,6 @@ from somabot.pipeline import workspace
 from somabot.pipeline.plan import AssemblyPlan
 from somabot.pipeline.program import Checkpoint, ProgramText, write_program
 from somabot.pipeline.reorient import posed
-from somabot.pipeline.workspace import standing, vertical_axis
 from somabot.robot.language import parse
 from somabot.rotation.objects import equivalent_orientations
 from somabot.rotation.orientations import angle_between, from_quaternion, orientation, quaternion
@@ -70,10 +69,10 @@ def tray_scene(ap: AssemblyPlan | None = None) -> Scene:
     rests on the tray where it stands on its cubes (:func:`~workspace.standing`)."""
     parts = []
     for p in PIECE_LETTERS:
-        up = vertical_axis(ap.routes[p].final) if ap is not None else None
+        up = workspace.vertical_axis(ap.routes[p].final) if ap is not None else None
         pose = ap.routes[p].initial if ap is not None else workspace.TRAY_ORIENTATION
         cells = posed(sorted(PIECES[p]), pose)
-        origin = standing(workspace.tray_place(p, cells).origin, pose, up)
+        origin = workspace.standing(workspace.tray_place(p, cells).origin, pose, up)
         parts.append(
             Part(
                 p,

@@ -45,7 +45,6 @@ from somabot.pipeline.reorient import (
     top_grips,
     turned,
 )
-from somabot.pipeline.workspace import standing, vertical_axis
 from somabot.robot import kinematics
 from somabot.robot.language import Move, ProgramBuilder, parse
 from somabot.robot.motions import (
@@ -187,8 +186,8 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
         cells = posed(ref, orient)
         # Its cubes keep full height along the axis upright in the assembly: where
         # another axis stands upright, the part stands lower (workspace.standing).
-        upright = vertical_axis(route.final)
-        here = standing(workspace.tray_place(part, cells).origin, orient, upright)
+        upright = workspace.vertical_axis(route.final)
+        here = workspace.standing(workspace.tray_place(part, cells).origin, orient, upright)
         placed = sorted(ap.plan.parts[part])
         mins = np.min(np.array(placed), axis=0)
         final_origin = tuple(np.asarray(site) + mins * UNIT)
@@ -235,7 +234,7 @@ def _to_interim_place(w: _Writer, part: str, route, cells, here, upright: int,
     code's run if it can be gripped so). Returns its origin there."""
     orient = route.initial
     grip = _carry_grip(route.all_steps[0].grip, cells)
-    dest = standing(workspace.interim_place(cells).origin, orient, upright)
+    dest = workspace.standing(workspace.interim_place(cells).origin, orient, upright)
     src_w, dst_w = _cells_world(here, cells), _cells_world(dest, cells)
     closing = np.asarray(grip.closing, float)
     _squeeze(w, part, orient, cells, here, _across(closing))
@@ -332,7 +331,7 @@ def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells,
         raise AssertionError(f"part {part}: code {step.code} does not take orientation "
                              f"{step.initial} to orientation {step.final}")
     x0, y0, z0 = _centre(_cells_world(origin, cells)[c] for c in step.grip.cells)
-    rest_origin = standing(workspace.interim_place(new_cells).origin, step.final, upright)
+    rest_origin = workspace.standing(workspace.interim_place(new_cells).origin, step.final, upright)
     new_w = _cells_world(rest_origin, new_cells)
     rest = _centre(new_w[after[c]] for c in step.grip.cells)
     x1, y1, z1 = rest
