@@ -194,9 +194,9 @@ def write_program(ap: AssemblyPlan) -> ProgramText:
         which = f"part {part} ({k}/{len(ap.sequence)})"
         if route.all_steps:  # 1. to the interim place
             here = _to_interim_place(w, part, route, cells, here, upright, safe_z, which)
-        for step in route.steps:
+        for step, after in zip(route.steps, route.all_steps[1:] + (None,)):
             _squeeze(w, part, orient, cells, here, _across(step.grip.closing))
-            here, cells = _code_step(w, part, step, cells, here, ref, upright)
+            here, cells = _code_step(w, part, step, cells, here, ref, upright, after)
             orient = step.final
         if route.last_turn is not None:
             # 3'. the last turn ends in the assembly, where the parts below hold it
@@ -234,7 +234,8 @@ def _to_interim_place(w: _Writer, part: str, route, cells, here, upright: int,
     code's run if it can be gripped so). Returns its origin there."""
     orient = route.initial
     grip = _carry_grip(route.all_steps[0].grip, cells)
-    dest = workspace.standing(workspace.interim_place(cells).origin, orient, upright)
+    on_axis = _axis_cells(None, route.all_steps[0])
+    dest = workspace.standing(workspace.interim_place(cells, on_axis).origin, orient, upright)
     src_w, dst_w = _cells_world(here, cells), _cells_world(dest, cells)
     closing = np.asarray(grip.closing, float)
     _squeeze(w, part, orient, cells, here, _across(closing))
@@ -319,11 +320,14 @@ def _held(grip: Grip) -> str:
 
 
 def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells,
-                    upright: int) -> _Turn:
+                    upright: int, next_step=None) -> _Turn:
     """Grasp as the code's first symbol says, lift, pitch and roll as the others say.
     The TCP goes on the centre of the grip's run: for a grip two cubes deep, the cube
     at the finger tips (the one behind it sits between the fingers, toward the palm).
-    ``upright``: the part's own axis that keeps full height (:func:`workspace.standing`)."""
+    The hand keeps the world orientation the code's wrist angles give at base angle 0
+    (:func:`_square_roll`). ``upright``: the part's own axis that keeps full height
+    (:func:`workspace.standing`); ``next_step``: the code that will pick the part where
+    this one sets it down, if any (:func:`_axis_cells`)."""
     m = code_manipulation(step.code)
     (p0, r0), (p1, r1) = wrist_angles(step.code)
     after = turned(cells, step.code)
@@ -331,10 +335,13 @@ def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells,
         raise AssertionError(f"part {part}: code {step.code} does not take orientation "
                              f"{step.initial} to orientation {step.final}")
     x0, y0, z0 = _centre(_cells_world(origin, cells)[c] for c in step.grip.cells)
-    rest_origin = workspace.standing(workspace.interim_place(new_cells).origin, step.final, upright)
+    placed = [after[c] for c in step.grip.cells] if m.place_axis[2] == 0 else None
+    rest_place = workspace.interim_place(new_cells, _axis_cells(placed, next_step))
+    rest_origin = workspace.standing(rest_place.origin, step.final, upright)
     new_w = _cells_world(rest_origin, new_cells)
     rest = _centre(new_w[after[c]] for c in step.grip.cells)
     x1, y1, z1 = rest
+    r0, r1 = _square_roll(x0, y0, p0, r0), _square_roll(x1, y1, p1, r1)
     extent = max(max(c[i] for c in cells) - min(c[i] for c in cells) for i in range(3))
     # Lift so the part clears the pedestal before and after the turn (a joint-space turn
     # dips the part ~40 mm mid-way), but no higher than the arm reaches in both poses.
@@ -354,8 +361,9 @@ def _grasp_and_turn(w: _Writer, part: str, step, cells, origin, new_cells,
     return _Turn([*b0, a], pk, lf, tn, rest, rest_origin, (p1, r1), after, extent)
 
 
-def _code_step(w: _Writer, part: str, step, cells, origin, ref, upright: int):
-    """One code at the interim place. Returns the part's new origin and cells."""
+def _code_step(w: _Writer, part: str, step, cells, origin, ref, upright: int, next_step):
+    """One code at the interim place, ``next_step`` the code that follows it (``None``:
+    none). Returns the part's new origin and cells."""
     m = code_manipulation(step.code)
     w.comment(
         f"part {part}: code {step.code} at the interim place, orientation {step.initial} -> "
@@ -366,7 +374,7 @@ def _code_step(w: _Writer, part: str, step, cells, origin, ref, upright: int):
     )
     # where the part's cubes go: the new orientation resting at the interim place
     new_cells = posed(ref, step.final)
-    t = _grasp_and_turn(w, part, step, cells, origin, new_cells, upright)
+    t = _grasp_and_turn(w, part, step, cells, origin, new_cells, upright, next_step)
     x1, y1, z1 = t.rest
     p1, r1 = t.wrist
     za1 = _highest_reachable([(x1, y1, p1, r1)], z1 + APPROACH + t.extent * UNIT, z1 + 20)
@@ -378,6 +386,32 @@ def _code_step(w: _Writer, part: str, step, cells, origin, ref, upright: int):
                    place=pl, leave=[cl, up, *b1], opening=opening(len(step.grip.cells)),
                    released=w.released(part, step.final, t.rest_origin))
     return t.rest_origin, new_cells
+
+
+def _square_roll(x: float, y: float, pitch: float, roll: float) -> float:
+    """The wrist roll that gives a gripper at (x, y) and ``pitch`` the world orientation
+    that ``(pitch, roll)`` gives at base angle 0, where a code's wrist angles are worked
+    out (:func:`somabot.robot.rotate.wrist_angles`). Pointing down, the fingers' yaw is
+    the base angle plus the roll, so the roll undoes the base's turn: the fingers close
+    square on the part, not turning it as they seat, and set it down square. A
+    horizontal gripper cannot (its approach is radial): its poses lie on the X axis
+    (:func:`_axis_cells`). Not wrapped: the turn from the pick's roll to the place's
+    stays the code's."""
+    if abs(pitch - DOWN_PITCH) > 1e-9:
+        return roll
+    return roll - math.degrees(math.atan2(y, x))
+
+
+def _axis_cells(placed, next_step):
+    """The cells of a part set down at the interim place to centre on the X axis
+    (:func:`workspace.interim_place`), where a horizontal gripper is square with it:
+    ``placed``, the cells a horizontal gripper sets down, else the grip of
+    ``next_step`` if that code grasps horizontally; ``None``: no horizontal gripper."""
+    if placed is not None:
+        return placed
+    if next_step is not None and code_manipulation(next_step.code).grasp_axis[2] == 0:
+        return next_step.grip.cells
+    return None
 
 
 def _carry_grip(grip: Grip, cells) -> Grip:
@@ -408,10 +442,9 @@ def _last_turn(w: _Writer, part: str, step, cells, origin, target_cells, final_o
     p1, r1 = t.wrist
     final_w = _cells_world(final_origin, target_cells)
     x1, y1, z1 = _centre(final_w[t.after[c]] for c in step.grip.cells)
-    # The code's wrist angles turn the part as meant with the base where it picked the
-    # part; the base has turned since (the turned part's grip centre lies elsewhere), so
-    # the roll over the assembly undoes the base's turn from the pick, not from the turn.
-    r_place = carry_roll(t.pick.pose[:2], r1, (x1, y1))
+    # The hand turned the part as the code says, square with the world (_square_roll);
+    # the carry, pointing down, keeps its orientation.
+    r_place = carry_roll((xt, yt), r1, (x1, y1))
     u0 = w.via("UP", xt, yt, safe_z, p1, r1)
     u1 = w.via("UP", x1, y1, safe_z, DOWN_PITCH, r_place)
     pl = w.via("AT", x1, y1, z1 + PLACE_CLEARANCE, DOWN_PITCH, r_place)
@@ -424,12 +457,17 @@ def _last_turn(w: _Writer, part: str, step, cells, origin, target_cells, final_o
 
 def _behind(w: _Writer, x: float, y: float, z: float, roll: float) -> Via:
     """A vertical pose behind (toward the base) and above a horizontal gripper pose at
-    (x, y, z): where the gripper turns between horizontal and vertical."""
+    (x, y, z, roll): where the gripper turns between horizontal and vertical. Its roll
+    closes the fingers along the same line and is the one of those nearest ``roll``: the
+    wrist only pitches on the way down to the part (spinning as it pitched, an open finger
+    swept into a part standing there, knocking it 9 deg round)."""
     closing = kinematics.tool_rotation(0.0, 0.0, roll)[:, 1]
     xb = x - HORIZONTAL_BACK
     zb = _highest_reachable([(xb, y, DOWN_PITCH, 0.0)], z + TURN_RISE, z)
-    return w.via("BEHIND", xb, y, zb, DOWN_PITCH,
-                 roll_for_closing(xb, y, _direction_deg(closing)))
+    line = roll_for_closing(xb, y, _direction_deg(closing))
+    lo, hi = kinematics.LIMITS["roll"]
+    rolls = [r for r in (line - 180.0, line, line + 180.0) if lo <= r <= hi]
+    return w.via("BEHIND", xb, y, zb, DOWN_PITCH, min(rolls, key=lambda r: abs(r - roll)))
 
 
 def _straight_line_reachable(a, b, samples: int = 20) -> bool:

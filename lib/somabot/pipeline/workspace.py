@@ -35,6 +35,7 @@ import numpy as np
 
 from somabot import workcell
 from somabot.assembly.pieces import PIECE_LETTERS, PIECES
+from somabot.errors import PlanError
 from somabot.rotation.orientations import orientation
 from somabot.workcell import GAP_MM, UNIT
 
@@ -84,15 +85,25 @@ def tray_place(piece: str, cells=None) -> Place:
     return Place(f"tray {piece}", (x - (cx - 0.5) * UNIT, y - (cy - 0.5) * UNIT, UNIT / 2))
 
 
-def interim_place(cells) -> Place:
-    """The interim place for a part with these cells (front column on the grasp line)."""
+def interim_place(cells, on_axis=None) -> Place:
+    """The interim place for a part with these cells: its front column on the grasp line,
+    and centred across it, or with the cells ``on_axis`` (some of them) centred on the X
+    axis: a horizontal gripper's approach is radial (the arm has five joints), so only
+    on that line through the base does it point along X, square with the part."""
     cells = sorted(cells)
     xmin = min(c[0] for c in cells)
-    _, cy = _box_centre(cells)
-    return Place(
-        "interim",
-        (INTERIM_GRASP_X - xmin * UNIT, INTERIM_Y - (cy - 0.5) * UNIT, PEDESTAL_TOP + UNIT / 2),
-    )
+    if on_axis is None:
+        _, cy = _box_centre(cells)
+        cy -= 0.5
+    else:
+        cy = float(np.mean([c[1] for c in on_axis]))
+    y = INTERIM_Y - cy * UNIT
+    ys = [y + c[1] * UNIT for c in cells]
+    half = workcell.PART_PEDESTAL.width / 2
+    if min(ys) - UNIT / 2 < INTERIM_Y - half or max(ys) + UNIT / 2 > INTERIM_Y + half:
+        raise PlanError(f"cells {on_axis} centred on the grasp line put the part with cells "
+                        f"{cells} over the edge of the interim pedestal")
+    return Place("interim", (INTERIM_GRASP_X - xmin * UNIT, y, PEDESTAL_TOP + UNIT / 2))
 
 
 def vertical_axis(pose: int) -> int:
