@@ -11,10 +11,12 @@ others, spread over the figures in turn; builds each as drawn
 (:func:`~somabot.pipeline.plan.plan_for`, then :func:`~somabot.pipeline.execute.simulate`)
 and prints one line per plan and a table per figure: plans assembled, the worst piece's
 distance from its place as its last ``OPEN`` left it (``released_mm`` of the run's
-checkpoints), its distance and angle at the end, and the runs in which a joint's motor
-reached its torque limit (:data:`somabot.sim.model.TORQUE_LIMITS`). The goals: every
-plan assembled, every piece released within 0.5 mm and still within 1.0 mm and 1.5 deg
-at the end (half the 2 mm / 3 deg check), and no joint at its limit. Physics is
+checkpoints), its distance and angle at the end, the runs in which a piece left a
+checkpoint on the way (the tray or the interim place, by the 2 mm / 3 deg check, before
+the fingers took it again), and the runs in which a joint's motor reached its torque
+limit (:data:`somabot.sim.model.TORQUE_LIMITS`). The goals: every plan assembled, every
+piece released within 0.5 mm and still within 1.0 mm and 1.5 deg at the end (half the
+check), none off a checkpoint on the way, and no joint at its limit. Physics is
 deterministic: the numbers do not depend on the machine's load, only the wall time does.
 ``--write`` writes the table into the README (:mod:`docs_blocks`), for the whole default
 draw only; ``--json FILE`` also saves every plan's result.
@@ -110,6 +112,8 @@ def _build(job: tuple[str, dict, bool]) -> dict:
     placed = {c["part"]: c for c in run["checkpoints"]}
     released_mm = max(c["released_mm"] for c in placed.values())
     released_deg = max(c["released_deg"] for c in placed.values())
+    # Checkpoints a piece left (the 2 mm / 3 deg check) before the fingers took it again.
+    strayed = [f"{c['part']}:{c['line']}" for c in run["checkpoints"] if not c["ok"]]
     saturated = sorted(j for j, t in run["peak_torque_nm"].items()
                        if t >= SATURATED * TORQUE_LIMITS[j])
     turns = [f"{p}:{ap.routes[p].last_turn.code}" for p in ap.sequence
@@ -117,7 +121,8 @@ def _build(job: tuple[str, dict, bool]) -> dict:
     return {"figure": name, "last_turn": turning, "turns": turns, "success": run["success"],
             "peak_torque_nm": run["peak_torque_nm"],
             "worst_mm": worst_mm, "worst_deg": worst_deg, "worst_piece": worst,
-            "released_mm": released_mm, "released_deg": released_deg, "saturated": saturated,
+            "released_mm": released_mm, "released_deg": released_deg, "strayed": strayed,
+            "saturated": saturated,
             "failed": (run["failed_step"] or {}).get("text"),
             "sim_seconds": run["sim_seconds"], "wall": time.perf_counter() - began}
 
@@ -155,6 +160,7 @@ def main() -> None:
                   f"{r['worst_deg']:.2f} deg ({r['worst_piece']}), released "
                   f"{r['released_mm']:.2f} mm {r['released_deg']:.2f} deg  "
                   f"last turns {' '.join(r['turns']) or '-'}"
+                  f"{'  left its checkpoint: ' + ' '.join(r['strayed']) if r['strayed'] else ''}"
                   f"{'  at the limit: ' + ','.join(r['saturated']) if r['saturated'] else ''}"
                   f"{'  (' + r['failed'] + ')' if r['failed'] else ''}", flush=True)
             if args.minutes is not None and time.monotonic() - began > 60 * args.minutes:
@@ -185,10 +191,12 @@ def table(results: list[dict]) -> str:
                      f"{max(r['released_mm'] for r in rs):.2f} mm", str(released),
                      f"{max(r['worst_mm'] for r in rs):.2f} mm, "
                      f"{max(r['worst_deg'] for r in rs):.2f}°",
-                     str(within), str(sum(bool(r["saturated"]) for r in rs))])
+                     str(within), str(sum(bool(r["strayed"]) for r in rs)),
+                     str(sum(bool(r["saturated"]) for r in rs))])
     return markdown_table(["figure", "plans", "with a last turn", "assembled",
                            "worst released", "released within 0.5 mm", "worst piece at the end",
-                           "within 1.0 mm / 1.5°", "a joint at its limit"], "lrrrlrlrr", rows)
+                           "within 1.0 mm / 1.5°", "a piece off a checkpoint on the way",
+                           "a joint at its limit"], "lrrrlrlrrr", rows)
 
 if __name__ == "__main__":
     main()

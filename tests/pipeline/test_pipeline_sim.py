@@ -220,3 +220,19 @@ def test_report_json_contract(cube_plan, tmp_path):
     for joint, peak in data["peak_torque_nm"].items():
         assert 0.05 < peak < TORQUE_LIMITS[joint], joint
     assert set(data["pieces"][0]) == {"piece", "position_error_mm", "angle_error_deg", "ok"}
+
+
+@pytest.mark.parametrize("plan, part", [("elephant_xz2.txt", "A"), ("well_zx0.txt", "L")])
+def test_no_part_leaves_a_checkpoint_and_each_is_released_within_half_a_millimetre(plan, part):
+    """Two drawn plans whose part was put off a checkpoint on the way, and released in the
+    assembly 0.75 and 0.63 mm off: the elephant's A knocked 2.6 mm and 9 deg by an open
+    finger that spun as the wrist pitched down behind it; the well's L set down 3.05 deg
+    turned by a horizontal gripper 20 mm off the X axis (test_program.py has the laws).
+    Now every checkpoint holds (the 2 mm / 3 deg check) and every piece is released
+    within 0.5 mm (0.41 and 0.38 mm)."""
+    report = execute.simulate(plan_of(load_figure(HERE / plan), as_drawn=True)).to_dict()
+    assert report["success"], report["failed_step"]
+    off = [c for c in report["checkpoints"] if not c["ok"]]
+    assert not off, off
+    placed = {c["part"]: c for c in report["checkpoints"]}  # each part's last release
+    assert max(c["released_mm"] for c in placed.values()) <= 0.5, placed[part]
