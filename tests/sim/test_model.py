@@ -52,7 +52,9 @@ def test_default_classes_and_visual_vs_collision():
             assert m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0
     pad = m.geom("finger_left_pad")
     assert pad.condim[0] == 4 and pad.priority[0] == 1
-    assert pad.solref[0] == pytest.approx(0.002)
+    # the stiffest contact of the assembly's 0.5 ms step (MuJoCo raises it to twice the
+    # step, 2 ms, at the model's 1 ms)
+    assert pad.solref[0] == pytest.approx(0.001)
     # Pads narrower than a cube (across the closing direction) and shorter than it.
     assert 2 * pad.size[2] * 1000 < workcell.UNIT and 2 * pad.size[0] * 1000 < workcell.UNIT
 

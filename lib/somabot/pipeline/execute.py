@@ -33,6 +33,14 @@ from somabot.rotation.orientations import angle_between, from_quaternion, orient
 from somabot.sim.run import EventKind, Perturbation, RunResult, execute
 from somabot.sim.scene import Fixture, Part, Scene, pedestal
 
+#: The physics step (s) of an assembly: half the model's
+#: (:data:`somabot.sim.model.TIMESTEP`), with the pads' contact as stiff as that step
+#: takes (their ``solref`` 1 ms, raised to 2 ms at the model's step). A part of several
+#: cubes, held off its centre of mass, moves in the pads half as much in a lift, a turn
+#: or a carry (docs/robot.md, "The pads' give"); a single cube turned by a code is run
+#: at the model's step.
+ASSEMBLY_TIMESTEP = 0.0005
+
 #: Tolerances of the final check: position (mm) and angle (deg) (:mod:`somabot.workcell`).
 POSITION_TOLERANCE_MM = workcell.PART_POSITION_TOLERANCE_MM
 ANGLE_TOLERANCE_DEG = workcell.PART_ANGLE_TOLERANCE_DEG
@@ -326,9 +334,10 @@ def assess(ap: AssemblyPlan, result: RunResult, written: ProgramText,
 def simulate(ap: AssemblyPlan, *, seed: int | None = None,
              perturb: Perturbation | None = None, progress=None,
              fast: bool = False) -> AssemblyRun:
-    """Run the plan's program in MuJoCo and check every piece. ``progress``, if given, is
-    called now and then with ``(simulated s, total simulated s, step comment)``;
-    ``fast`` records fewer frames (:func:`somabot.sim.run.execute`)."""
+    """Run the plan's program in MuJoCo, at :data:`ASSEMBLY_TIMESTEP`, and check every
+    piece. ``progress``, if given, is called now and then with ``(simulated s, total
+    simulated s, step comment)``; ``fast`` records fewer frames
+    (:func:`somabot.sim.run.execute`)."""
     t0 = time.perf_counter()
     written = write_program(ap)
     program = parse(written.text, source=f"assembly of {ap.figure}")
@@ -338,5 +347,5 @@ def simulate(ap: AssemblyPlan, *, seed: int | None = None,
         def tick(t: float, total: float, line: int) -> None:
             progress(t, total, step_at(lines, line))
     result = execute(program, tray_scene(ap), seed=seed, perturb=perturb, progress=tick,
-                     fast=fast)
+                     fast=fast, timestep=ASSEMBLY_TIMESTEP)
     return assess(ap, result, written, time.perf_counter() - t0)

@@ -44,12 +44,14 @@
       <default class="collision">
         <geom type="box" contype="8" conaffinity="1" group="3" density="0" rgba="0.5 0.5 0.9 0.4"/>
       </default>
-      <!-- Finger pads [tuned]: narrower than a cube, condim 4, a 2 ms solref: twice the
-           time step, the stiffest MuJoCo's contacts take. At 4 ms a held part crept
-           0.7 mm along the pads' faces in a carry (docs/robot.md, "Margins"). -->
+      <!-- Finger pads [tuned]: narrower than a cube, condim 4, a 1 ms solref: the
+           stiffest contact MuJoCo takes at the assembly's 0.5 ms step (twice the step;
+           somabot.pipeline.execute.ASSEMBLY_TIMESTEP). At this file's 1 ms step MuJoCo
+           raises it to 2 ms. At 4 ms a held part crept 0.7 mm along the pads' faces in
+           a carry (docs/robot.md, "Margins"). -->
       <default class="pad">
         <geom type="box" contype="4" conaffinity="1" group="3" density="0" condim="4" priority="1"
-              solref="0.002 1" friction="1.2 0.01 0.0002" rgba="0.1 0.1 0.1 1"/>
+              solref="0.001 1" friction="1.2 0.01 0.0002" rgba="0.1 0.1 0.1 1"/>
       </default>
       <!-- Each finger slides half the opening, 0.075 m between the pads [manual]. -->
       <default class="finger">

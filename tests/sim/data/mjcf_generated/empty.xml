@@ -21,7 +21,7 @@
       </default>
       <default class="pad">
         <geom type="box" contype="4" conaffinity="1" group="3" density="0" condim="4" priority="1"
-              solref="0.002 1" friction="1.2 0.01 0.0002" rgba="0.1 0.1 0.1 1"/>
+              solref="0.001 1" friction="1.2 0.01 0.0002" rgba="0.1 0.1 0.1 1"/>
       </default>
       <default class="finger">
         <joint type="slide" range="0 0.0375" damping="2" armature="0.01"/>
