@@ -21,7 +21,9 @@ its place from the reference pose; :func:`somabot.pipeline.reorient.route_option
 A part stands at a place by the centre of its cells' bounding box in x and y (its
 lowest layer on the surface), except at the interim place, where its front column (the
 cubes nearest the base, which a horizontal gripper holds) is centred on the pedestal's
-grasp line so the hand body stays clear of the pedestal. A place's height is the
+grasp line so the hand body stays clear of the pedestal, and the cubes a horizontal
+gripper sets down or picks next are centred on the X axis, where its radial approach is
+square with the part (:func:`interim_place`). A place's height is the
 grid's; a part whose cubes are narrowed along the vertical stands half a gap lower
 (:func:`standing`).
 """
