@@ -12,12 +12,15 @@ every 20 ms, grasp watching), so they are what a user sees. Also prints the wall
 per rotation and the machine's CPU count. The best of the repeats is the least
 disturbed by other jobs on a shared machine.
 
-Run: ``.venv/bin/python benchmarks/bench_sim.py [--repeat 3] [--json]``.
+Run: ``.venv/bin/python benchmarks/bench_sim.py [--repeat 3] [--json] [--write]``;
+``--write`` writes the README's real-time factors (:mod:`docs_blocks`). These run at the
+model's 1 ms step; an assembly runs at 0.5 ms (``bench_pipeline.py`` measures it).
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
 import platform
@@ -25,6 +28,7 @@ import time
 from pathlib import Path
 
 import mujoco
+from docs_blocks import ROOT, write_block
 
 from somabot.robot import language
 from somabot.rotation.gripper import codes
@@ -32,6 +36,9 @@ from somabot.sim import model, run, scene
 from somabot.sim.rotate import interim_scene, perform
 
 AB = Path(language.__file__).resolve().parent.parent / "data" / "programs" / "ab.prog"
+
+#: The README block this benchmark writes.
+BLOCK = "benchmarks/bench_sim.py"
 
 
 def physics_only(seconds: float = 10.0) -> tuple[float, float]:
@@ -64,6 +71,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--write", action="store_true", help="write the factors into README.md")
     args = ap.parse_args()
     results = {}
     for name, fn in (("physics only", physics_only), ("A -> B program", ab_program),
@@ -92,6 +100,21 @@ def main() -> None:
               f"{r['wall_s']:.2f} s wall)")
     print(f"per rotation: {per['simulated_s_per_rotation']} s simulated, "
           f"{per['wall_s_per_rotation']} s wall")
+    if args.write:
+        write_block(ROOT / "README.md", BLOCK, summary(results, args.repeat, meta))
+
+
+def summary(results: dict, repeat: int, meta: dict) -> str:
+    """The README's sentence: each workload's best and median real-time factor."""
+    def said(name: str) -> str:
+        r = results[name]
+        return f"best {r['best']:g}×, median {r['median']:g}×"
+
+    return (f"at the {meta['timestep_s'] * 1000:g} ms step, physics alone (`mj_step`) "
+            f"**{said('physics only')}**; a whole run, set-points, pose log and watches "
+            f"included: the A → B program {said('A -> B program')}, the 11 rotation codes "
+            f"{said('rotation code')} (of {repeat} in one process; load "
+            f"{os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()})")
 
 
 if __name__ == "__main__":

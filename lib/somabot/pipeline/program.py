@@ -17,7 +17,9 @@ or a squeeze that squares the part up before it is picked), built as statements 
 :class:`~somabot.robot.language.ProgramBuilder`; this module only works out where.
 
 A part rotates rigidly with the gripper about the tool centre point (TCP), so where the
-TCP must be at each place follows from where the part's cubes must end up.
+TCP must be at each place follows from where the part's cubes must end up. The codes'
+wrist angles hold at base angle 0; over the interim place the hand is kept square with
+the world wherever it is (:func:`_square_roll`, :func:`_axis_cells`).
 
 Last, every motion is paced (:func:`somabot.sim.dynamics.paced_durations`): one that at
 its default duration would ask a motor for more than 90 % of its torque limit gets the
