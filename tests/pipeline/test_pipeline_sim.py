@@ -229,7 +229,8 @@ def test_no_part_leaves_a_checkpoint_and_each_is_released_within_half_a_millimet
     finger that spun as the wrist pitched down behind it; the well's L set down 3.05 deg
     turned by a horizontal gripper 20 mm off the X axis (test_program.py has the laws).
     Now every checkpoint holds (the 2 mm / 3 deg check) and every piece is released
-    within 0.5 mm (0.41 and 0.38 mm)."""
+    within 0.5 mm (those two 0.41 and 0.38 mm at the 1 ms step, 0.24 and 0.15 mm at the
+    assembly's 0.5 ms)."""
     report = execute.simulate(plan_of(load_figure(HERE / plan), as_drawn=True)).to_dict()
     assert report["success"], report["failed_step"]
     off = [c for c in report["checkpoints"] if not c["ok"]]

@@ -1,0 +1,87 @@
+"""Sizes of what somabot writes for a browser: 3D replays and the demo report (run by hand).
+
+    python benchmarks/bench_sizes.py [--write]
+
+Plans and simulates the cube (:func:`somabot.pipeline.execute.simulate`, as ``somabot
+demo`` does) and one rotation code (``XZ1`` from orientation 1), then measures the
+meshcat replay page of each (:func:`somabot.viz.scene3d.static_html`) at 25 keyframes a
+second (the demo's, :data:`somabot.viz.report.REPLAY_FPS`), 8, and 4 (the book's rate for
+the cube), and the whole demo report (:func:`somabot.viz.report.report_html`) with and
+without its replay, timing the run and the report's writing. Goals: the largest replay 3
+MB or less, the report 6 MB or less. Sizes depend on the simulation (the recorded motion
+the keyframes follow), not on the machine; the wall time does, and carries the load.
+``--write`` writes the README's two sentences (:mod:`docs_blocks`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import time
+
+from docs_blocks import ROOT, write_block
+
+#: The README blocks this benchmark writes.
+REPLAY_BLOCK = "benchmarks/bench_sizes.py"
+REPORT_BLOCK = "benchmarks/bench_sizes.py:report"
+
+
+def _mb(text: str) -> float:
+    return len(text.encode("utf-8")) / 1e6
+
+
+def measure() -> dict:
+    from somabot.assembly.figures import builtin_figure
+    from somabot.pipeline.execute import simulate
+    from somabot.pipeline.plan import plan_assembly
+    from somabot.sim.rotate import perform
+    from somabot.viz import scene3d
+    from somabot.viz.report import REPLAY_FPS, report_html
+
+    began = time.perf_counter()
+    run = simulate(plan_assembly(builtin_figure("cube")))
+    ran = time.perf_counter() - began
+    replay = {fps: _mb(scene3d.static_html(run.result, fps=fps)) for fps in (REPLAY_FPS, 8, 4)}
+    began = time.perf_counter()
+    report = _mb(report_html(run))
+    written = time.perf_counter() - began
+    code = perform(1, "XZ1")
+    return {"robot_s": run.result.sim_seconds, "replay_mb": replay, "fps": REPLAY_FPS,
+            "report_mb": report, "report_without_replay_mb": _mb(report_html(run, replay=False)),
+            "code_s": code.run.sim_seconds,
+            "code_mb": _mb(scene3d.static_html(code.run, fps=REPLAY_FPS)),
+            "run_wall_s": ran, "report_wall_s": written,
+            "when": f"load {os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()}"}
+
+
+def replay_text(m: dict) -> str:
+    r, fps = m["replay_mb"], m["fps"]
+    return (f"the largest replay somabot writes, the cube's whole assembly "
+            f"({m['robot_s']:.0f} s of robot time) at {fps} keyframes a second: "
+            f"**{r[fps]:.2f} MB** (goal: 3 MB or less); at 8 a second {r[8]:.2f} MB, at 4 (the "
+            f"book's) {r[4]:.2f} MB; one rotation code ({m['code_s']:.0f} s) "
+            f"{m['code_mb']:.2f} MB")
+
+
+def report_text(m: dict) -> str:
+    return (f"**{m['report_mb']:.2f} MB** (goal: 6 MB or less; "
+            f"{m['report_without_replay_mb']:.2f} MB without its replay); the cube planned "
+            f"and simulated in {m['run_wall_s']:.0f} s wall, the report written in "
+            f"{m['report_wall_s']:.0f} s ({m['when']})")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--write", action="store_true", help="write the sizes into README.md")
+    args = ap.parse_args()
+    m = measure()
+    print(replay_text(m))
+    print(report_text(m))
+    if args.write:
+        write_block(ROOT / "README.md", REPLAY_BLOCK, replay_text(m))
+        write_block(ROOT / "README.md", REPORT_BLOCK, report_text(m))
+
+
+if __name__ == "__main__":
+    main()
