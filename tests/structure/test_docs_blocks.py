@@ -14,7 +14,7 @@ sys.path.insert(0, str(REPO / "benchmarks"))
 
 import docs_blocks  # noqa: E402
 
-DOCS = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
+DOCS = [REPO / "README.md", REPO / "book" / "README.md", *sorted((REPO / "docs").glob("*.md"))]
 
 
 def _generated() -> list[tuple[Path, str, str]]:
