@@ -1,5 +1,5 @@
 """The assembly program's hand poses at the interim place (no physics: the program text
-and the arm's kinematics; ``test_program_sim.py`` runs two of the plans in MuJoCo)."""
+and the arm's kinematics; ``test_pipeline_sim.py`` runs the two drawn plans in MuJoCo)."""
 
 import math
 from pathlib import Path
@@ -76,3 +76,26 @@ def test_the_wrist_only_pitches_between_a_horizontal_grip_and_the_pose_behind_it
             turns += 1
             assert abs(va[4] - vb[4]) < 0.01, (a, va, b, vb)
     assert turns or not any(name.startswith("BEHIND") for name in program.positions)
+
+
+def test_any_cube_of_a_soma_piece_can_be_centred_on_the_axis_and_no_part_overhangs():
+    """Each piece in each of its 24 poses, any of its cubes on the X axis: the part stays
+    on the pedestal (a Soma piece spans at most three cubes) and that cube's centre is on
+    the axis. A longer part that would overhang is refused, with the reason."""
+    from somabot.assembly.pieces import PIECES
+    from somabot.errors import PlanError
+    from somabot.pipeline import workspace
+    from somabot.pipeline.reorient import posed
+    from somabot.workcell import UNIT
+
+    for ref in PIECES.values():
+        for pose in range(1, 25):
+            cells = posed(sorted(ref), pose)
+            for cell in cells:
+                origin = workspace.interim_place(cells, [cell]).origin
+                assert workspace.cell_position(origin, cell)[1] == pytest.approx(0.0)
+                ys = [workspace.cell_position(origin, c)[1] for c in cells]
+                assert max(abs(y) for y in ys) + UNIT / 2 <= PART_PEDESTAL.width / 2
+    bar = [(0, k, 0) for k in range(4)]
+    with pytest.raises(PlanError, match="over the edge of the interim pedestal"):
+        workspace.interim_place(bar, [(0, 0, 0)])
