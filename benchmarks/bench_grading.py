@@ -6,6 +6,7 @@ Run by hand from the repository root (the venv's bin first on PATH is arranged h
     .venv/bin/python benchmarks/bench_grading.py [--students 3] [--rounds 3]
         [--modes sandbox,unsafe,before] [--before DIR]
     .venv/bin/python benchmarks/bench_grading.py --privilege [--rounds 5] [--as-it-was REV]
+    .venv/bin/python benchmarks/bench_grading.py --write   # the README's seconds per notebook
 
 For each assignment it copies the course into a temporary directory, releases the
 assignment, submits the solution notebook as N students and times one ``nbgrader
@@ -28,6 +29,7 @@ median seconds per question of each and the ratio (the drop's goal: at most 1.05
 from __future__ import annotations
 
 import argparse
+import datetime
 import importlib.util
 import json
 import os
@@ -39,10 +41,14 @@ import tempfile
 import time
 from pathlib import Path
 
+from docs_blocks import write_block
+
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 ASSIGNMENTS = ("unit1-translation", "unit2-rotation", "unit3-assembly")
 MODES = {"sandbox": [], "unsafe": ["--SandboxReferee.unsafe=True"], "before": []}
+#: The README block ``--write`` writes.
+BLOCK = "benchmarks/bench_grading.py"
 
 
 def _env(bin_dir: Path) -> dict[str, str]:
@@ -155,11 +161,16 @@ def main() -> None:
     ap.add_argument("--privilege", action="store_true",
                     help="time the sandbox per question as it is and as it was")
     ap.add_argument("--as-it-was", default="a6f5650", help="the revision to compare with")
+    ap.add_argument("--write", action="store_true",
+                    help="write the seconds per notebook into README.md (modes sandbox,unsafe)")
     args = ap.parse_args()
     if args.privilege:
         privilege_cost(args.rounds, args.as_it_was)
         return
     modes = args.modes.split(",")
+    if args.write and (modes != ["sandbox", "unsafe"]
+                       or args.assignments != ",".join(ASSIGNMENTS)):
+        sys.exit("--write writes the README's numbers of every assignment, modes sandbox,unsafe")
     for mode in modes:
         if mode not in MODES:
             sys.exit(f"unknown mode {mode!r}; choose from {', '.join(MODES)}")
@@ -169,6 +180,7 @@ def main() -> None:
              if m == "before" else (REPO, BIN) for m in modes}
     print(f"{'assignment':20s}" + "".join(f"{m:>12s}" for m in modes)
           + f"   (s per notebook, best of {args.rounds})")
+    load, per = os.getloadavg()[0], {m: [] for m in modes}
     for assignment in args.assignments.split(","):
         best = {m: float("inf") for m in modes}
         for _ in range(args.rounds):
@@ -176,9 +188,19 @@ def main() -> None:
                 best[m] = min(best[m], autograde_seconds(*where[m], assignment, args.students,
                                                          MODES[m]))
         times = [best[m] for m in modes]
+        for m in modes:
+            per[m].append(best[m])
         ratios = "".join(f"   {m}/{modes[0]} = {t / times[0]:.2f}"
                          for m, t in zip(modes[1:], times[1:]))
         print(f"{assignment:20s}" + "".join(f"{t:12.1f}" for t in times) + ratios)
+    if args.write:
+        text = (f"{min(per['sandbox']):.1f}–{max(per['sandbox']):.1f} s per notebook with the "
+                f"sandboxed referee, {min(per['unsafe']):.1f}–{max(per['unsafe']):.1f} s with the "
+                f"same referee without bubblewrap (the {len(per['sandbox'])} units' solution "
+                f"notebooks, {args.students} students, best of {args.rounds}; load "
+                f"{max(load, os.getloadavg()[0]):.1f}, {datetime.date.today().isoformat()})")
+        print(text)
+        write_block(REPO / "README.md", BLOCK, text)
 
 
 if __name__ == "__main__":
