@@ -4,7 +4,7 @@ autograde --workers N``, side by side in one run, on the same submissions and se
 Run by hand from the repository root:
 
     .venv/bin/python benchmarks/bench_class_grading.py [--students 30] [--workers 2]
-        [--never-ending 1] [--repeat 2] [--ceiling]
+        [--never-ending 1] [--repeat 2] [--ceiling] [--write]
 
 It copies the course twice into a temporary directory, releases unit 2, submits the
 same N notebooks to both copies (the solution; every fourth one the untouched release,
@@ -36,6 +36,7 @@ is printed beside each run.
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import math
 import os
@@ -48,11 +49,14 @@ import time
 from pathlib import Path
 
 import nbformat
+from docs_blocks import write_block
 
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 A = "unit2-rotation"
 SEED = 424242
+#: The README block ``--write`` writes.
+BLOCK = "benchmarks/bench_class_grading.py"
 WRONG = {"t_y": "T_y_ccw = [[0, 0, 1], [0, 1, 0], [-1, 0, 0]]  # as printed"}
 #: An answer cell that never ends: the referee stops it at its time limit.
 NEVER_ENDING = {"arrow_after": "while True:\n    pass\n"}
@@ -175,6 +179,8 @@ def main() -> None:
                     help="submissions with an answer cell that never ends")
     ap.add_argument("--repeat", type=int, default=2,
                     help="pairs of runs, alternating which side goes first (median taken)")
+    ap.add_argument("--write", action="store_true",
+                    help="write the pairs and the projection into README.md")
     ap.add_argument("--ceiling", action="store_true",
                     help="in each pair also grade the class split in --workers parts with "
                     "as many nbgrader processes at once: this machine's ceiling")
@@ -262,11 +268,25 @@ def main() -> None:
     print(f"measured cost of one submission: {grading:.2f} s grading on a worker, "
           f"{writing:.3f} s in the writer; start-up {startup:.1f} s")
     print(f"projected for 300 students (serial nbgrader: {300 * t_serial / n / 60:.1f} min):")
+    projected = {}
     for workers in (2, 8, 32, 128):
         t = startup + max(math.ceil(300 / workers) * grading, 300 * writing)
         bound = "writer-bound" if 300 * writing > math.ceil(300 / workers) * grading \
             else "worker-bound"
+        projected[workers] = t
         print(f"  {workers:4d} workers: {t / 60:6.1f} min  ({bound})")
+    if args.write:
+        text = (f"{n} unit-2 submissions, {args.never_ending} of them never ending, "
+                f"{args.repeat} pairs side by side: serial `nbgrader autograde` "
+                f"{min(serial_times):.1f}–{max(serial_times):.1f} s, `somabot course autograde "
+                f"--workers {args.workers}` {min(parallel_times):.1f}–{max(parallel_times):.1f} "
+                f"s: pair by pair {pairs} (median {t_serial / t_parallel:.2f}×); per submission "
+                f"{grading:.2f} s grading on a worker, {writing:.2f} s in the single writer; 300 "
+                f"students projected {300 * t_serial / n / 60:.1f} min serial, "
+                f"{projected[2] / 60:.1f} min on 2 workers, {projected[8] / 60:.1f} on 8 (load "
+                f"{os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()})")
+        print(text)
+        write_block(REPO / "README.md", BLOCK, text)
 
 
 if __name__ == "__main__":
