@@ -7,19 +7,27 @@ interim place (:func:`somabot.sim.rotate.perform`), and 110 runs with the cube's
 perturbed by up to 2 mm and 3 deg (10 seeds x 11 codes, the orientation varied with the
 seed as ``tests/sim/test_rotate.py`` varies it). Printed: how many end in Table 1's
 orientation and within the check, and the largest angle and position errors.
-``--write`` writes them into the README's "Measured" table (:mod:`docs_blocks`).
-Physics is deterministic: the numbers do not depend on the machine's load.
+``--write`` writes them into the README's "Measured" table and docs/robot.md's
+(:mod:`docs_blocks`), with the wall time of the 264 runs. Physics is deterministic: the
+errors do not depend on the machine's load, only the time does.
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
+import os
+import time
 from concurrent.futures import ProcessPoolExecutor
 
 from docs_blocks import ROOT, write_block
 
 #: The README block this benchmark writes.
 BLOCK = "benchmarks/bench_rotations.py"
+#: The blocks of docs/robot.md's "Measured" table it writes.
+NOMINAL_BLOCK = "benchmarks/bench_rotations.py:nominal"
+PERTURBED_BLOCK = "benchmarks/bench_rotations.py:perturbed"
+TIME_BLOCK = "benchmarks/bench_rotations.py:time"
 #: Perturbed runs: seeds per code.
 SEEDS = 10
 
@@ -46,7 +54,8 @@ def _summary(results: list[tuple[bool, float, float]]) -> tuple[int, int, float,
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--write", action="store_true", help="write the numbers into README.md")
+    ap.add_argument("--write", action="store_true",
+                    help="write the numbers into README.md and docs/robot.md")
     args = ap.parse_args()
     from somabot.rotation.gripper import codes
 
@@ -54,7 +63,9 @@ def main() -> None:
     perturbed = [(1 + (seed * 7 + i * 5) % 24, code, seed)
                  for seed in range(SEEDS) for i, code in enumerate(codes())]
     with ProcessPoolExecutor(args.jobs) as pool:
+        began = time.perf_counter()
         n = _summary(list(pool.map(_run, nominal)))
+        wall = time.perf_counter() - began
         p = _summary(list(pool.map(_run, perturbed)))
     print(f"every code from every orientation: {n[0]}/{n[1]} right; max {n[2]:.4f} deg, "
           f"max {n[3]:.2f} mm, mean {n[4]:.2f} mm")
@@ -64,6 +75,17 @@ def main() -> None:
                     f"{n[0]} / {n[1]} equal Table 1 (max {n[2]:.4f}°, {n[3]:.2f} mm); "
                     f"{p[0]} / {p[1]} with perturbed starts (max {p[2]:.4f}°, {p[3]:.2f} mm, "
                     "most of it the start offset carried along the pads)")
+        robot = ROOT / "docs" / "robot.md"
+        write_block(robot, NOMINAL_BLOCK,
+                    f"**{n[0]} / {n[1]}** measured = Table 1; max angle error {n[2]:.4f}°, max "
+                    f"position error {n[3]:.2f} mm (mean {n[4]:.2f} mm)")
+        write_block(robot, PERTURBED_BLOCK,
+                    f"**{p[0]} / {p[1]}**; max angle error {p[2]:.4f}°, max position error "
+                    f"{p[3]:.2f} mm (most of it the start offset carried along the pads)")
+        write_block(robot, TIME_BLOCK,
+                    f"{wall:.0f} s wall on {args.jobs} processes, "
+                    f"{wall * args.jobs / len(nominal):.2f} s per rotation (load "
+                    f"{os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()})")
 
 
 if __name__ == "__main__":
