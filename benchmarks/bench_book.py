@@ -14,8 +14,6 @@ the wall time depends on what else shares the cores.
 from __future__ import annotations
 
 import argparse
-import datetime
-import os
 import resource
 import shlex
 import subprocess
@@ -24,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from docs_blocks import ROOT, write_block
+from docs_blocks import ROOT, stamp, write_block
 
 #: The blocks this benchmark writes (the same name in README.md and book/README.md).
 BLOCK = "benchmarks/bench_book.py"
@@ -57,15 +55,17 @@ def build_once(command: list[str]) -> tuple[float, float]:
     return wall, cpu
 
 
-def summary(builds: list[tuple[float, float]], load: float) -> str:
-    walls = sorted(w for w, _ in builds)
-    cpus = sorted(c for _, c in builds)
-    span = (f"{walls[0]:.0f} s" if len(walls) == 1
-            else f"{walls[0]:.0f}–{walls[-1]:.0f} s")
-    return (f"a clean build {span} wall, {cpus[0]:.0f} s of CPU"
-            f"{'' if len(cpus) == 1 else f'–{cpus[-1]:.0f}'} ({len(builds)} build"
-            f"{'s' if len(builds) > 1 else ''}, every page executed, the cube's assembly "
-            f"simulated; load {load:.1f}, {datetime.date.today().isoformat()})")
+def _span(values: list[float]) -> str:
+    """``12`` or ``12–15``: the least and the most of some seconds."""
+    lo, hi = min(values), max(values)
+    return f"{lo:.0f}" if round(lo) == round(hi) else f"{lo:.0f}–{hi:.0f}"
+
+
+def summary(builds: list[tuple[float, float]]) -> str:
+    n = len(builds)
+    return (f"a clean build {_span([w for w, _ in builds])} s wall, "
+            f"{_span([c for _, c in builds])} s of CPU ({n} build{'s' if n > 1 else ''}, every "
+            f"page executed, the cube's assembly simulated; {stamp()})")
 
 
 def main() -> None:
@@ -75,12 +75,11 @@ def main() -> None:
                     help="write the build time into README.md and book/README.md")
     args = ap.parse_args()
     command = build_command()
-    load = os.getloadavg()[0]
     builds = []
     for k in range(args.repeat):
         builds.append(build_once(command))
         print(f"build {k + 1}: {builds[-1][0]:.1f} s wall, {builds[-1][1]:.1f} s CPU", flush=True)
-    text = summary(builds, max(load, os.getloadavg()[0]))
+    text = summary(builds)
     print(text)
     if args.write:
         write_block(ROOT / "README.md", BLOCK, text)

@@ -36,7 +36,6 @@ is printed beside each run.
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
 import math
 import os
@@ -49,7 +48,7 @@ import time
 from pathlib import Path
 
 import nbformat
-from docs_blocks import write_block
+from docs_blocks import stamp, write_block
 
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -283,8 +282,8 @@ def main() -> None:
                 f"s: pair by pair {pairs} (median {t_serial / t_parallel:.2f}×); per submission "
                 f"{grading:.2f} s grading on a worker, {writing:.2f} s in the single writer; 300 "
                 f"students projected {300 * t_serial / n / 60:.1f} min serial, "
-                f"{projected[2] / 60:.1f} min on 2 workers, {projected[8] / 60:.1f} on 8 (load "
-                f"{os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()})")
+                f"{projected[2] / 60:.1f} min on 2 workers, {projected[8] / 60:.1f} on 8 "
+                f"({stamp()})")
         print(text)
         write_block(REPO / "README.md", BLOCK, text)
 

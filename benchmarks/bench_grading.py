@@ -29,7 +29,6 @@ median seconds per question of each and the ratio (the drop's goal: at most 1.05
 from __future__ import annotations
 
 import argparse
-import datetime
 import importlib.util
 import json
 import os
@@ -41,7 +40,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from docs_blocks import write_block
+from docs_blocks import stamp, write_block
 
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -180,7 +179,7 @@ def main() -> None:
              if m == "before" else (REPO, BIN) for m in modes}
     print(f"{'assignment':20s}" + "".join(f"{m:>12s}" for m in modes)
           + f"   (s per notebook, best of {args.rounds})")
-    load, per = os.getloadavg()[0], {m: [] for m in modes}
+    per = {m: [] for m in modes}
     for assignment in args.assignments.split(","):
         best = {m: float("inf") for m in modes}
         for _ in range(args.rounds):
@@ -197,8 +196,7 @@ def main() -> None:
         text = (f"{min(per['sandbox']):.1f}–{max(per['sandbox']):.1f} s per notebook with the "
                 f"sandboxed referee, {min(per['unsafe']):.1f}–{max(per['unsafe']):.1f} s with the "
                 f"same referee without bubblewrap (the {len(per['sandbox'])} units' solution "
-                f"notebooks, {args.students} students, best of {args.rounds}; load "
-                f"{max(load, os.getloadavg()[0]):.1f}, {datetime.date.today().isoformat()})")
+                f"notebooks, {args.students} students, best of {args.rounds}; {stamp()})")
         print(text)
         write_block(REPO / "README.md", BLOCK, text)
 

@@ -16,14 +16,12 @@ table (:mod:`docs_blocks`), with the machine's load and the date.
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
-import os
 import statistics
 import subprocess
 import sys
 
-from docs_blocks import ROOT, write_block
+from docs_blocks import ROOT, stamp, write_block
 
 #: The README blocks this benchmark writes: the cube's times, and every figure's planning.
 BLOCK = "benchmarks/bench_pipeline.py"
@@ -62,16 +60,11 @@ print(json.dumps({{"plan": time.perf_counter() - t0, "plan_cpu": time.process_ti
 """
 
 
-def _when() -> str:
-    """The load on the machine and the day, for numbers that depend on them."""
-    return f"load {os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()}"
-
-
 def _planning_of_every_figure(repeat: int, write: bool) -> None:
     from somabot.assembly.figures import figure_names
 
     print(f"planning each built-in figure (fresh process, best of {repeat}):")
-    when, best = _when(), {}
+    when, best = stamp(), {}
     for name in figure_names():
         runs = [json.loads(subprocess.run(
             [sys.executable, "-c", PLAN_ONLY.format(figure=name)], capture_output=True,
@@ -115,7 +108,7 @@ def main() -> None:
     if args.every_figure:
         _planning_of_every_figure(args.repeat, args.write)
         return
-    when, runs = _when(), []
+    when, runs = stamp(), []
     for _ in range(args.repeat):
         out = subprocess.run([sys.executable, "-c", CHILD.format(figure=args.figure)],
                              capture_output=True, text=True, check=True).stdout

@@ -15,12 +15,10 @@ errors do not depend on the machine's load, only the time does.
 from __future__ import annotations
 
 import argparse
-import datetime
-import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-from docs_blocks import ROOT, write_block
+from docs_blocks import ROOT, stamp, write_block
 
 #: The README block this benchmark writes.
 BLOCK = "benchmarks/bench_rotations.py"
@@ -84,8 +82,7 @@ def main() -> None:
                     f"{p[3]:.2f} mm (most of it the start offset carried along the pads)")
         write_block(robot, TIME_BLOCK,
                     f"{wall:.0f} s wall on {args.jobs} processes, "
-                    f"{wall * args.jobs / len(nominal):.2f} s per rotation (load "
-                    f"{os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()})")
+                    f"{wall * args.jobs / len(nominal):.2f} s per rotation ({stamp()})")
 
 
 if __name__ == "__main__":

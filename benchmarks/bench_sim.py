@@ -20,7 +20,6 @@ model's 1 ms step; an assembly runs at 0.5 ms (``bench_pipeline.py`` measures it
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
 import os
 import platform
@@ -28,7 +27,7 @@ import time
 from pathlib import Path
 
 import mujoco
-from docs_blocks import ROOT, write_block
+from docs_blocks import ROOT, stamp, write_block
 
 from somabot.robot import language
 from somabot.rotation.gripper import codes
@@ -113,8 +112,7 @@ def summary(results: dict, repeat: int, meta: dict) -> str:
     return (f"at the {meta['timestep_s'] * 1000:g} ms step, physics alone (`mj_step`) "
             f"**{said('physics only')}**; a whole run, set-points, pose log and watches "
             f"included: the A → B program {said('A -> B program')}, the 11 rotation codes "
-            f"{said('rotation code')} (of {repeat} in one process; load "
-            f"{os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()})")
+            f"{said('rotation code')} (of {repeat} in one process; {stamp()})")
 
 
 if __name__ == "__main__":

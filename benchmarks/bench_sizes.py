@@ -16,11 +16,9 @@ the keyframes follow), not on the machine; the wall time does, and carries the l
 from __future__ import annotations
 
 import argparse
-import datetime
-import os
 import time
 
-from docs_blocks import ROOT, write_block
+from docs_blocks import ROOT, stamp, write_block
 
 #: The README blocks this benchmark writes.
 REPLAY_BLOCK = "benchmarks/bench_sizes.py"
@@ -52,7 +50,7 @@ def measure() -> dict:
             "code_s": code.run.sim_seconds,
             "code_mb": _mb(scene3d.static_html(code.run, fps=REPLAY_FPS)),
             "run_wall_s": ran, "report_wall_s": written,
-            "when": f"load {os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()}"}
+            "when": stamp()}
 
 
 def replay_text(m: dict) -> str:

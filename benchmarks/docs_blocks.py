@@ -22,6 +22,7 @@ as it was.
 
 from __future__ import annotations
 
+import datetime
 import os
 import re
 import tempfile
@@ -101,6 +102,11 @@ def write_block(path: Path, name: str, body: str) -> None:
         Path(tmp).unlink(missing_ok=True)
         raise
     print(f"wrote block {name} of {path.relative_to(ROOT) if path.is_relative_to(ROOT) else path}")
+
+
+def stamp() -> str:
+    """The machine's load and the day, written beside a time that depends on them."""
+    return f"load {os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()}"
 
 
 def markdown_table(header: list[str], align: str, rows: list[list[str]]) -> str:
