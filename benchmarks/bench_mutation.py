@@ -3,12 +3,15 @@ function (tests/courseware/mutants.py) self-checked and graded by the real refer
 the bubblewrap sandbox on the hidden cases of several seeds.
 
     .venv/bin/python benchmarks/bench_mutation.py [--seeds 1,2,3,4,5] [--units unit2-rotation]
-        [--json FILE]
+        [--jobs 2] [--json FILE] [--write]
 
 Prints, per question and in all: mutants, those graded down on some seed, those the
 self-check flags, and the share of the graded-down ones it flags (the README's number),
 then every graded-down mutant the self-check passed. CI (tests/courseware/
 test_mutation.py) grades only the mutants the self-check passes, on fewer seeds.
+``--jobs`` processes share the mutants out, each with its own sandbox (every one is
+graded on its own, so the counts do not depend on it). ``--write`` writes the README's
+row (:mod:`docs_blocks`), for every unit on the default seeds only.
 """
 
 from __future__ import annotations
@@ -18,33 +21,29 @@ import json
 import sys
 import time
 from collections import defaultdict
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "lib"))
-sys.path.insert(0, str(REPO / "tests" / "courseware"))
+from docs_blocks import ROOT, stamp, write_block
+
+sys.path.insert(0, str(ROOT / "lib"))
+sys.path.insert(0, str(ROOT / "tests" / "courseware"))
 
 UNITS = ("unit1-translation", "unit2-rotation", "unit3-assembly")
+SEEDS = "1,2,3,4,5"
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", default="1,2,3,4,5")
-    parser.add_argument("--units", default=",".join(UNITS))
-    parser.add_argument("--json", help="write every mutant's result here")
-    args = parser.parse_args()
-    seeds = [int(s) for s in args.seeds.split(",")]
-
+def _share(units: list[str], seeds: list[int], k: int, jobs: int) -> list[dict]:
+    """Every ``jobs``-th mutant from the ``k``-th on, self-checked and graded."""
     import mutants as mt
 
     from somabot.grading.sandbox import Sandbox
 
     rows = []
-    began = time.perf_counter()
     with Sandbox() as sandbox:
-        for unit in args.units.split(","):
+        for unit in units:
             mt.warm(unit)
-            for m in mt.mutants(unit):
+            for m in mt.mutants(unit)[k::jobs]:
                 passed, said = mt.self_check(m)
                 scores = mt.grade(m, sandbox, seeds)
                 rows.append({"unit": unit, "qid": m.target.qid, "mutant": m.label,
@@ -52,6 +51,37 @@ def main() -> int:
                              "scores": scores, "said": said[:300]})
                 print(f"{'pass' if passed else 'FLAG'} {min(scores):.2f} {m.label}",
                       flush=True)
+    return rows
+
+
+def summary(n: int, down: int, flagged: int, seeds: list[int], minutes: float,
+            jobs: int) -> str:
+    """The README's row: what the self-check flags of what grading marks down."""
+    share = f"{100 * flagged / down:.0f} %" if down else "-"
+    whom = f"all {down}" if flagged == down else f"{flagged} of the {down}"
+    return (f"of the {n} mutants, {down} are graded down on some seed and the self-check "
+            f"flags **{whom} ({share})**; {down - flagged} pass the self-check and lose "
+            f"points ({len(seeds)} seeds, {minutes:.0f} min on {jobs} processes; {stamp()})")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", default=SEEDS)
+    parser.add_argument("--units", default=",".join(UNITS))
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--json", help="write every mutant's result here")
+    parser.add_argument("--write", action="store_true",
+                        help="write the README's row (every unit, the default seeds)")
+    args = parser.parse_args()
+    seeds = [int(s) for s in args.seeds.split(",")]
+    units = args.units.split(",")
+    if args.write and (units != list(UNITS) or args.seeds != SEEDS):
+        parser.error("--write measures every unit on the default seeds")
+
+    began = time.perf_counter()
+    with ProcessPoolExecutor(args.jobs) as pool:
+        shares = [pool.submit(_share, units, seeds, k, args.jobs) for k in range(args.jobs)]
+        rows = [r for f in shares for r in f.result()]
     seconds = time.perf_counter() - began
 
     per: dict = defaultdict(lambda: [0, 0, 0])
@@ -75,6 +105,10 @@ def main() -> int:
         print(f"  passed the self-check, graded down {r['scores']}: {r['mutant']}")
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
+    if args.write:
+        n, down, flagged = per["all"]
+        write_block(ROOT / "README.md", "benchmarks/bench_mutation.py",
+                    summary(n, down, flagged, seeds, seconds / 60, args.jobs))
     return 1 if escaped else 0
 
 
