@@ -279,11 +279,18 @@ def main() -> None:
                 f"{args.repeat} pairs side by side: serial `nbgrader autograde` "
                 f"{min(serial_times):.1f}–{max(serial_times):.1f} s, `somabot course autograde "
                 f"--workers {args.workers}` {min(parallel_times):.1f}–{max(parallel_times):.1f} "
-                f"s: pair by pair {pairs} (median {t_serial / t_parallel:.2f}×); per submission "
+                f"s: pair by pair {pairs} (median {t_serial / t_parallel:.2f}×); start-up and "
+                f"tail {startup:.1f} s; per submission "
                 f"{grading:.2f} s grading on a worker, {writing:.2f} s in the single writer; 300 "
                 f"students projected {300 * t_serial / n / 60:.1f} min serial, "
-                f"{projected[2] / 60:.1f} min on 2 workers, {projected[8] / 60:.1f} on 8 "
-                f"({stamp()})")
+                f"{projected[2] / 60:.1f} min on 2 workers, {projected[8] / 60:.1f} on 8")
+        if split_times:
+            text += (f"; the class split in {args.workers} courses graded by {args.workers} "
+                     f"`nbgrader autograde` processes at once, no gradebook shared: "
+                     f"{min(split_times):.1f}–{max(split_times):.1f} s, {ceilings} "
+                     f"faster than serial, pair by pair (what this machine allows)")
+        text += (f"; {args.workers} CPU-bound processes at once did {min(capacity):.2f}–"
+                 f"{max(capacity):.2f}× the work of one alone ({stamp()})")
         print(text)
         write_block(REPO / "README.md", BLOCK, text)
 

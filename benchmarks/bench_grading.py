@@ -6,6 +6,7 @@ Run by hand from the repository root (the venv's bin first on PATH is arranged h
     .venv/bin/python benchmarks/bench_grading.py [--students 3] [--rounds 3]
         [--modes sandbox,unsafe,before] [--before DIR]
     .venv/bin/python benchmarks/bench_grading.py --privilege [--rounds 5] [--as-it-was REV]
+        [--write]
     .venv/bin/python benchmarks/bench_grading.py --write   # the README's seconds per notebook
 
 For each assignment it copies the course into a temporary directory, releases the
@@ -23,7 +24,8 @@ sandbox as it is, and the sandbox as it was at ``--as-it-was`` (default ``a6f565
 the last commit before the drop: as root it ran bubblewrap as root with every
 capability inside and a pids cgroup per run; its ``sandbox.py``, ``runner.py`` and
 ``plain.py`` are loaded from git). Alternating per question and round, it prints the
-median seconds per question of each and the ratio (the drop's goal: at most 1.05).
+median seconds per question of each and the ratio (the drop's goal: at most 1.05);
+``--write`` writes them into the README.
 """
 
 from __future__ import annotations
@@ -46,8 +48,9 @@ REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 ASSIGNMENTS = ("unit1-translation", "unit2-rotation", "unit3-assembly")
 MODES = {"sandbox": [], "unsafe": ["--SandboxReferee.unsafe=True"], "before": []}
-#: The README block ``--write`` writes.
+#: The README blocks ``--write`` writes: seconds per notebook, the privilege drop's cost.
 BLOCK = "benchmarks/bench_grading.py"
+PRIVILEGE_BLOCK = "benchmarks/bench_grading.py:privilege"
 
 
 def _env(bin_dir: Path) -> dict[str, str]:
@@ -120,7 +123,9 @@ def _requests() -> list[tuple[str, dict, object]]:
     return out
 
 
-def privilege_cost(rounds: int, rev: str) -> None:
+def privilege_cost(rounds: int, rev: str) -> str:
+    """One sandbox run per question, as it is and as it was at ``rev``, side by side; the
+    README's sentence."""
     from somabot.grading.sandbox import Sandbox
 
     with tempfile.TemporaryDirectory(prefix="somabot-bench-") as tmp:
@@ -147,6 +152,12 @@ def privilege_cost(rounds: int, rev: str) -> None:
         print(f"  {label:10s} median {med[label]:.3f} s, mean {mean[label]:.3f} s per question")
     print(f"  ratio as it is / as it was: median {med['as it is'] / med['as it was']:.3f}, "
           f"mean {mean['as it is'] / mean['as it was']:.3f} (goal <= 1.05)")
+    return (f"per question, side by side with the sandbox as it was before the drop "
+            f"(`{rev}`), graded as {who}: median {med['as it is']:.3f} s vs "
+            f"{med['as it was']:.3f} s (ratio {med['as it is'] / med['as it was']:.2f}; "
+            f"mean {mean['as it is']:.3f} vs {mean['as it was']:.3f} s, "
+            f"{mean['as it is'] / mean['as it was']:.2f}; {len(requests)} questions × "
+            f"{rounds} rounds; {stamp()})")
 
 
 def main() -> None:
@@ -161,10 +172,13 @@ def main() -> None:
                     help="time the sandbox per question as it is and as it was")
     ap.add_argument("--as-it-was", default="a6f5650", help="the revision to compare with")
     ap.add_argument("--write", action="store_true",
-                    help="write the seconds per notebook into README.md (modes sandbox,unsafe)")
+                    help="write the seconds per notebook (modes sandbox,unsafe), or with "
+                    "--privilege its cost, into README.md")
     args = ap.parse_args()
     if args.privilege:
-        privilege_cost(args.rounds, args.as_it_was)
+        text = privilege_cost(args.rounds, args.as_it_was)
+        if args.write:
+            write_block(REPO / "README.md", PRIVILEGE_BLOCK, text)
         return
     modes = args.modes.split(",")
     if args.write and (modes != ["sandbox", "unsafe"]

@@ -2,6 +2,7 @@
 
     python benchmarks/bench_pipeline.py [--repeat 3] [--figure cube] [--write]
     python benchmarks/bench_pipeline.py --every-figure [--write]   # planning, each figure
+    python benchmarks/bench_pipeline.py --step-cost [--repeat 3] [--write]
 
 Planning = solving the figure, counting its assemblable and buildable solutions and
 choosing one, routes and grasps (cold caches each repeat: a fresh process per repeat).
@@ -11,6 +12,13 @@ its wall time (on a loaded machine the wall time measures the other jobs too), a
 CPU time of writing the program (its pacing, :mod:`somabot.sim.dynamics`, included),
 which simulating includes. ``--write`` writes the numbers into the README's "Measured"
 table (:mod:`docs_blocks`), with the machine's load and the date.
+
+``--step-cost`` prices the assembly's 0.5 ms physics step
+(:data:`somabot.pipeline.execute.ASSEMBLY_TIMESTEP`): the cube planned and simulated by
+whole processes in pairs side by side, one at that step and one at the model's own 1 ms
+(:data:`somabot.sim.model.TIMESTEP`), and the ratio of their CPU times, pair by pair
+(a pair shares the machine's load); ``--write`` writes it into the README and
+docs/robot.md.
 """
 
 from __future__ import annotations
@@ -26,13 +34,18 @@ from docs_blocks import ROOT, stamp, write_block
 #: The README blocks this benchmark writes: the cube's times, and every figure's planning.
 BLOCK = "benchmarks/bench_pipeline.py"
 EVERY_BLOCK = "benchmarks/bench_pipeline.py:every-figure"
+STEP_BLOCK = "benchmarks/bench_pipeline.py:step"
 
 CHILD = """
 import json, time
 from somabot.assembly.figures import builtin_figure
+from somabot.pipeline import execute
 from somabot.pipeline.plan import plan_assembly
 from somabot.pipeline.execute import simulate
 from somabot.pipeline.program import write_program
+from somabot.sim.model import TIMESTEP
+if {model_step!r}:
+    execute.ASSEMBLY_TIMESTEP = TIMESTEP
 t0, c0 = time.perf_counter(), time.process_time()
 ap = plan_assembly(builtin_figure({figure!r}))
 t1, c1 = time.perf_counter(), time.process_time()
@@ -40,7 +53,11 @@ run = simulate(ap); t2 = time.perf_counter()
 c2 = time.process_time(); write_program(ap); c3 = time.process_time()
 print(json.dumps({{"plan": t1 - t0, "plan_cpu": c1 - c0, "simulate": t2 - t1,
                   "program_cpu": c3 - c2,
-                  "sim_seconds": run.result.sim_seconds, "success": run.success}}))
+                  "sim_seconds": run.result.sim_seconds, "success": run.success,
+                  "process_cpu": time.process_time(),
+                  # each piece as the OPEN into the assembly, its last, left it
+                  "released_mm": max({{f.checkpoint.part: f.released_mm
+                                       for f in run.followed}}.values())}}))
 """
 
 
@@ -94,12 +111,42 @@ def _cube_text(runs: list[dict], repeat: int, when: str) -> str:
             f"the torque-limited motors ({when})")
 
 
+def _cube_run(figure: str, model_step: bool = False) -> dict:
+    """One fresh process: ``figure`` planned and simulated, its times and results."""
+    out = subprocess.run([sys.executable, "-c", CHILD.format(figure=figure,
+                                                             model_step=model_step)],
+                         capture_output=True, text=True, check=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _step_cost(repeat: int, write: bool) -> None:
+    """The CPU of the cube at the assembly's step over that at the model's, pair by pair."""
+    ratios = []
+    for k in range(repeat):
+        fine, model = _cube_run("cube"), _cube_run("cube", model_step=True)
+        if not (fine["success"] and model["success"]):
+            sys.exit("a run did not assemble the cube")
+        ratios.append(fine["process_cpu"] / model["process_cpu"])
+        print(f"pair {k + 1}: {fine['process_cpu']:.1f} s CPU at 0.5 ms (released within "
+              f"{fine['released_mm']:.2f} mm), {model['process_cpu']:.1f} s at 1 ms "
+              f"({model['released_mm']:.2f} mm): {ratios[-1]:.2f}x", flush=True)
+    text = (f"{statistics.median(ratios):.2f} times the CPU of the cube planned and simulated "
+            f"at the 1 ms step (whole processes side by side, median of {repeat} pairs, "
+            f"{min(ratios):.2f}–{max(ratios):.2f}; {stamp()})")
+    print(text)
+    if write:
+        for doc in ("README.md", "docs/robot.md"):
+            write_block(ROOT / doc, STEP_BLOCK, text)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--figure", default="cube")
     ap.add_argument("--every-figure", action="store_true",
                     help="only the planning time of every built-in figure")
+    ap.add_argument("--step-cost", action="store_true",
+                    help="the CPU of the assembly's 0.5 ms step over the model's 1 ms")
     ap.add_argument("--write", action="store_true",
                     help="write the numbers into README.md (the cube only)")
     args = ap.parse_args()
@@ -108,11 +155,11 @@ def main() -> None:
     if args.every_figure:
         _planning_of_every_figure(args.repeat, args.write)
         return
-    when, runs = stamp(), []
-    for _ in range(args.repeat):
-        out = subprocess.run([sys.executable, "-c", CHILD.format(figure=args.figure)],
-                             capture_output=True, text=True, check=True).stdout
-        runs.append(json.loads(out.strip().splitlines()[-1]))
+    if args.step_cost:
+        _step_cost(args.repeat, args.write)
+        return
+    when = stamp()
+    runs = [_cube_run(args.figure) for _ in range(args.repeat)]
     for key in ("plan", "plan_cpu", "simulate", "program_cpu"):
         values = [r[key] for r in runs]
         print(f"{key:>11}: best {min(values):6.2f} s, median {statistics.median(values):6.2f} s")

@@ -2,7 +2,7 @@
 
     python benchmarks/bench_random_plans.py [--plans 100] [--last-turn 65] [--seed 7]
                                             [--jobs 2] [--minutes M] [--json FILE] [--write]
-                                            [figures ...]
+                                            [--model-step] [figures ...]
 
 Draws, with a fixed seed, ``--plans`` of the figures' buildable solutions as drawn
 (:func:`somabot.pipeline.plan.solution_verdicts`), ``--last-turn`` of them among those
@@ -18,8 +18,12 @@ limit (:data:`somabot.sim.model.TORQUE_LIMITS`). The goals: every plan assembled
 piece released within 0.5 mm and still within 1.0 mm and 1.5 deg at the end (half the
 check), none off a checkpoint on the way, and no joint at its limit. Physics is
 deterministic: the numbers do not depend on the machine's load, only the wall time does.
-``--write`` writes the table into the README (:mod:`docs_blocks`), for the whole default
-draw only; ``--json FILE`` also saves every plan's result.
+``--write`` writes the table into the README and a sentence on the releases into the
+README and docs/robot.md (:mod:`docs_blocks`), for the whole default draw only; ``--json
+FILE`` also saves every plan's result. ``--model-step`` builds at the model's own 1 ms
+step (:data:`somabot.sim.model.TIMESTEP`) instead of the assembly's 0.5 ms
+(:data:`somabot.pipeline.execute.ASSEMBLY_TIMESTEP`); with ``--write`` it writes only
+its sentence, the comparison that chose the assembly's step.
 
 The shoulder reached its limit in 23 of the 100 seed-7 plans, in short moves with the
 arm stretched out over the interim place, until the assembly programs were paced
@@ -46,8 +50,11 @@ FIGURES = ("cube", "tower", "crystal", "chair", "skyscraper", "throne", "well", 
 #: The draw whose table the README shows: (plans, of them with a last turn, seed).
 README_DRAW = (100, 65, 7)
 
-#: The README block this benchmark writes.
+#: The blocks this benchmark writes: the README's table, and the sentence on the
+#: releases (README and docs/robot.md) at the assembly's step and at the model's.
 BLOCK = "benchmarks/bench_random_plans.py"
+RELEASE_BLOCK = {False: "benchmarks/bench_random_plans.py:release",
+                 True: "benchmarks/bench_random_plans.py:model-step"}
 
 #: A motor counts as at its limit from this share of it.
 SATURATED = 0.995
@@ -91,6 +98,14 @@ def _draw(figures, plans: int, last_turn: int, seed: int) -> list[tuple[str, dic
                 continue
             k += 1
     return drawn
+
+
+def _at_model_step() -> None:
+    """A worker's initializer: assemblies at the model's own step."""
+    from somabot.pipeline import execute
+    from somabot.sim.model import TIMESTEP
+
+    execute.ASSEMBLY_TIMESTEP = TIMESTEP
 
 
 def _build(job: tuple[str, dict, bool]) -> dict:
@@ -141,6 +156,8 @@ def main() -> None:
                     help="also write every plan's result to FILE (JSON)")
     ap.add_argument("--minutes", type=float, default=None,
                     help="stop after this long, with the table of the plans built so far")
+    ap.add_argument("--model-step", action="store_true",
+                    help="build at the model's 1 ms step, not the assembly's 0.5 ms")
     args = ap.parse_args()
     if args.write and (tuple(args.figures) != FIGURES
                        or (args.plans, args.last_turn, args.seed) != README_DRAW):
@@ -151,7 +168,8 @@ def main() -> None:
     print(f"{len(drawn)} plans drawn (seed {args.seed}), "
           f"{sum(d[2] for d in drawn)} with a last turn", flush=True)
     results, began = [], time.monotonic()
-    pool = ProcessPoolExecutor(args.jobs)
+    pool = ProcessPoolExecutor(args.jobs, initializer=_at_model_step if args.model_step
+                               else None)
     try:
         for k, r in enumerate(pool.map(_build, drawn), start=1):
             results.append(r)
@@ -170,12 +188,32 @@ def main() -> None:
         pool.shutdown(cancel_futures=True)  # the plans being built finish; no new one
     print()
     print(table(results))
+    print(release_sentence(results, args.model_step))
     if args.json is not None:
         args.json.write_text(json.dumps(results, indent=1) + "\n")
     if args.write:
         if len(results) < len(drawn):
             raise SystemExit("not written: the README's table is of the whole draw")
-        write_block(ROOT / "README.md", BLOCK, table(results))
+        if not args.model_step:
+            write_block(ROOT / "README.md", BLOCK, table(results))
+        for doc in ("README.md", "docs/robot.md"):
+            write_block(ROOT / doc, RELEASE_BLOCK[args.model_step],
+                        release_sentence(results, args.model_step))
+
+
+def release_sentence(results: list[dict], model_step: bool) -> str:
+    """How many plans release every piece within 0.5 mm, at which step."""
+    from somabot.pipeline.execute import ASSEMBLY_TIMESTEP
+    from somabot.sim.model import TIMESTEP
+
+    step = TIMESTEP if model_step else ASSEMBLY_TIMESTEP
+    released = [r["released_mm"] for r in results]
+    return (f"{sum(mm <= 0.5 for mm in released)} of the {len(results)} plans release every "
+            f"piece within 0.5 mm at the {step * 1000:g} ms step (worst release "
+            f"{max(released):.2f} mm, mean worst {sum(released) / len(released):.2f} mm; worst "
+            f"piece at the end {max(r['worst_mm'] for r in results):.2f} mm, "
+            f"{max(r['worst_deg'] for r in results):.2f}°; "
+            f"{sum(r['success'] for r in results)} assembled)")
 
 
 def table(results: list[dict]) -> str:

@@ -13,7 +13,9 @@ import pytest
 
 from somabot import workcell
 from somabot.robot import kinematics as K
+from somabot.robot import language
 from somabot.sim import model as M
+from somabot.sim import run
 from somabot.sim import scene as S
 from somabot.sim.scene import Part, Scene, cube, pedestal
 
@@ -57,6 +59,31 @@ def test_default_classes_and_visual_vs_collision():
     assert pad.solref[0] == pytest.approx(0.001)
     # Pads narrower than a cube (across the closing direction) and shorter than it.
     assert 2 * pad.size[2] * 1000 < workcell.UNIT and 2 * pad.size[0] * 1000 < workcell.UNIT
+
+
+def test_the_pads_1_ms_solref_is_the_2_ms_one_at_the_models_step(monkeypatch):
+    """MuJoCo raises a ``solref`` shorter than twice the step to it: at the model's 1 ms
+    step the pads' 1 ms is 2 ms, so a single cube's runs (Table 1, the units, their
+    graders, ``somabot run``) are the runs they were with 2 ms written, bit for bit. At
+    the assembly's 0.5 ms step the two differ (the comparison can fail)."""
+    ab = language.load(Path(language.__file__).resolve().parent.parent / "data"
+                       / "programs" / "ab.prog")
+    start = S.load("ab")
+    as_written = [run.execute(ab, start, timestep=t).log.positions for t in (0.001, 0.0005)]
+    plain = M.spec
+
+    def pads_at_2_ms(*args, **kwargs):
+        s = plain(*args, **kwargs)
+        for g in s.geoms:
+            if g.name.endswith("_pad"):
+                g.solref = [0.002, 1.0]
+        return s
+
+    monkeypatch.setattr(M, "spec", pads_at_2_ms)
+    assert M.build_scene(start).geom("finger_right_pad").solref[0] == pytest.approx(0.002)
+    at_2_ms = [run.execute(ab, start, timestep=t).log.positions for t in (0.001, 0.0005)]
+    assert np.array_equal(as_written[0], at_2_ms[0])
+    assert np.abs(as_written[1] - at_2_ms[1]).max() > 0.01
 
 
 def test_no_weld_or_attachment_of_parts():

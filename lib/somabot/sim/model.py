@@ -12,7 +12,8 @@ scene's fixtures and parts, their poses in the home keyframe, the time step and 
 
 Physics recipe (what grasps small boxes stably on a CPU; docs/robot.md):
 ``implicitfast`` integrator, elliptic friction cones, ``impratio`` 10, 1 ms time step,
-finger pads narrower than a cube with ``condim`` 4 and a stiff ``solref`` of 2 ms,
+finger pads narrower than a cube with ``condim`` 4 and a stiff ``solref`` of 1 ms (raised
+by MuJoCo to 2 ms, twice the step, at 1 ms; the assembly runs at 0.5 ms),
 position actuators with damping and gravity-compensated links, a force-limited gripper
 commanded past the part's faces. Parts are free bodies of box geoms (one per cell) held
 by contact friction only: there is no weld, no attachment.
