@@ -1,7 +1,7 @@
 """Z standing on one end, held across two cubes by fingers true to the SCORBOT-ER V
 (run by hand; a study, nothing here changes the library).
 
-    python benchmarks/bench_z_on_end.py [--part physics|count|all] [--seeds 3]
+    python benchmarks/bench_z_on_end.py [--part physics|count|all] [--seeds 3] [--write]
 
 The SCORBOT-ER V / V plus gripper, as a public MATLAB toolbox for the arm gives it
 (A. K. Nandi, Birla Institute of Technology, Mesra; its constants cite the ACL
@@ -36,6 +36,12 @@ the planner builds: it holds Z two cubes deep for that last turn (Z's top two cu
 the fingers' squares beside them free in both layers when Z is placed). Before the
 planner could, this study counted the same 1,024 of the cube's 1,752 with a rule of
 its own; that rule is now the planner's (:func:`two_layer_grips`).
+
+Table 1's codes run at the model's 1 ms step, as :func:`somabot.sim.rotate.perform` runs
+them; Z's last turns and the lone cube's codes at the assembly's 0.5 ms
+(:data:`somabot.pipeline.execute.ASSEMBLY_TIMESTEP`), as the pipeline runs a last turn.
+``--write`` (with ``--seeds 3``, every part, the cube and the crystal) writes the
+README's sentences of the study (:mod:`docs_blocks`).
 """
 
 from __future__ import annotations
@@ -45,14 +51,21 @@ import time
 
 import mujoco
 import numpy as np
+from docs_blocks import ROOT, write_block
 
 from somabot import workcell
-from somabot.assembly.figures import builtin_figure
+from somabot.assembly.figures import builtin_figure, load_figure
 from somabot.assembly.pieces import PIECES
 from somabot.pipeline import plan as planning
 from somabot.pipeline import program as programs
 from somabot.pipeline import reorient, workspace
-from somabot.pipeline.execute import marked_cell, marked_position, pedestal_fixture
+from somabot.pipeline.execute import (
+    ASSEMBLY_TIMESTEP,
+    marked_cell,
+    marked_position,
+    pedestal_fixture,
+    simulate,
+)
 from somabot.pipeline.reorient import (
     LAST_TURN_CODES,
     Cell,
@@ -132,11 +145,13 @@ HANDS = {"70 / 15 / 38 mm": (TOOLBOX_FINGER, TOOLBOX_WIDTH, PAD_MM, kinematics.D
          "60 / 14 / 18 mm (today)": None,
          "60 / 14 / 17 mm": (60.0, 14.0, 17.0, kinematics.D5)}
 TRUE_HANDS = ("70 / 15 / 38 mm", "same, tips at 143.1")
+TRUE, TODAY, CUT = "70 / 15 / 38 mm", "60 / 14 / 18 mm (today)", "60 / 14 / 17 mm"
 
 
-def run(program, scene: Scene, hand: str) -> RunResult:
-    """:func:`somabot.sim.run.execute` with the fingers ``hand`` of :data:`HANDS`."""
-    s = model.spec(scene)
+def run(program, scene: Scene, hand: str, timestep: float = model.TIMESTEP) -> RunResult:
+    """:func:`somabot.sim.run.execute` with the fingers ``hand`` of :data:`HANDS`, at
+    ``timestep``."""
+    s = model.spec(scene, timestep=timestep)
     if HANDS[hand] is not None:
         true_fingers(s, *HANDS[hand])
     sim = _Simulation(program, scene, trajectory_of(program, dt=CONTROL_DT),
@@ -275,7 +290,7 @@ def z_turn(pose: int, code: str, hand: str, seed: int | None = None) -> dict:
     program, scene, final, goal, levers = z_program(pose, code)
     if seed is not None:
         scene = perturb_scene(scene, Perturbation(2.0, 3.0), seed)
-    r = run(program, scene, hand)
+    r = run(program, scene, hand, ASSEMBLY_TIMESTEP)
     turn = _motion(r.trajectory.segments, "TURN")
     lower = _motion(r.trajectory.segments, "AT", after=turn.t1)
     end = r.final["Z"]
@@ -292,7 +307,7 @@ def z_turn(pose: int, code: str, hand: str, seed: int | None = None) -> dict:
 def cube_turn(code: str, hand: str) -> dict:
     """A lone cube's slip in the fingers in a Table 1 code, measured the same way (the
     give of the pad contacts when the part's weight turns along the fingers)."""
-    r = run(rotation_program(code), interim_scene(1), hand)
+    r = run(rotation_program(code), interim_scene(1), hand, ASSEMBLY_TIMESTEP)
     return slips(r, "cube", "LIFTED", "TURNED")
 
 
@@ -327,8 +342,72 @@ def count(figure: str) -> dict:
             "z_on_end": tried, "two_deep": built}
 
 
+#: A cube plan with Z on one end (A and B, placed after it, fill its fingers' squares in
+#: the lower and the upper layer), assembled by a slow test.
+FIXTURE = ROOT / "tests" / "pipeline" / "cube_z_on_end.txt"
+
+
+def fixture_run() -> dict:
+    """The fixture plan built as drawn in MuJoCo: each piece's error at the end."""
+    run_ = simulate(planning.plan_of(load_figure(FIXTURE), as_drawn=True)).to_dict()
+    pieces = {p["piece"]: p for p in run_["pieces"]}
+    print(f"{FIXTURE.name}: {'assembled' if run_['success'] else 'NOT assembled'}; "
+          + ", ".join(f"{k} {p['position_error_mm']:.2f} mm" for k, p in pieces.items()),
+          flush=True)
+    return {"success": run_["success"], "pieces": pieces}
+
+
 def _mm_deg(v) -> str:
     return f"{v[0]:.2f} mm {v[1]:.2f}°"
+
+
+def _span(values, digits: int = 2) -> str:
+    return f"{min(values):.{digits}f}–{max(values):.{digits}f}"
+
+
+def study_texts(counts: dict, turns: dict, cubes: dict, table1: dict, perturbed: dict,
+                seeds: int, fixture: dict) -> dict[str, str]:
+    """The README's sentences of the study, by block part."""
+    def clean(runs):
+        return [r for r in runs if not r["problems"]]
+    t1, tips = table1[TRUE], table1["same, tips at 143.1"]
+    z = turns[TRUE]
+    poses = sorted({r["pose"] for r in z})
+    z_codes = sorted({r["code"] for r in z}, key=LAST_TURN_CODES.index)
+    cube, crystal = counts["cube"], counts["crystal"]
+    return {
+        "table1": (f"every Table 1 code from every orientation still comes out right in "
+                   f"MuJoCo ({sum(r['ok'] for r in t1)} of {len(t1)}; at most "
+                   f"{max(r['deg'] for r in t1):.4f}°, {max(r['mm'] for r in t1):.2f} mm), "
+                   f"and with the tips at the toolbox's {TOOLBOX_TIP} mm "
+                   f"{sum(r['ok'] for r in tips)} of {len(tips)}"),
+        "turns": (f"{len(clean(z))} of the {len(z)} ways that reach the pose ran without a "
+                  f"problem ({len(poses)} stable poses × {', '.join(z_codes)}). Z ended "
+                  f"{_span([r['place_mm'] for r in z])} mm and at most "
+                  f"{max(r['place_deg'] for r in z):.2f}° from its place. In the fingers it "
+                  f"had moved {_span([r['turn'][0] for r in z])} mm by the end of the turn "
+                  f"and {_span([r['carry'][0] for r in z])} mm by the end of the carry"),
+        "cube": (f"A lone cube moves {_span([c['turn'][0] for c in cubes[TRUE]])} mm in XZ0 "
+                 f"and XZ2 by the same measure"),
+        "perturbed": (f"From starts disturbed by up to 2 mm and 3°, {seeds} seeds each, "
+                      f"{len(clean(perturbed[TRUE]))} of the {len(perturbed[TRUE])} runs "
+                      f"landed without a problem (at most "
+                      f"{max(r['place_mm'] for r in perturbed[TRUE]):.2f} mm, "
+                      f"{max(r['place_deg'] for r in perturbed[TRUE]):.2f}°)"),
+        "other-fingers": (f"The same programs in this model put Z "
+                          f"{_span([r['place_mm'] for r in turns[TODAY]])} mm from its place, "
+                          f"and with pads cut to 17 mm, so that they touch only the cube at "
+                          f"the tips, {_span([r['place_mm'] for r in turns[CUT]])} mm"),
+        "fixture": (("every piece within " if fixture["success"] else "NOT assembled, worst ")
+                    + f"{max(p['position_error_mm'] for p in fixture['pieces'].values()):.2f} "
+                    f"mm and {max(p['angle_error_deg'] for p in fixture['pieces'].values()):.2f}° "
+                    f"(Z {fixture['pieces']['Z']['position_error_mm']:.2f} mm)"),
+        "count": (f"{cube['two_deep']:,} of the cube's {cube['z_on_end']:,} such solutions "
+                  f"are buildable: **{100 * cube['buildable'] / cube['stackable']:.1f} %** "
+                  f"({cube['buildable']:,} of {cube['stackable']:,}); the crystal "
+                  f"{100 * crystal['buildable'] / crystal['stackable']:.1f} % "
+                  f"({crystal['two_deep']:,} of its {crystal['z_on_end']:,})"),
+    }
 
 
 def main() -> None:
@@ -338,66 +417,91 @@ def main() -> None:
     ap.add_argument("--verbose", action="store_true", help="every Table 1 run, not only wrong ones")
     ap.add_argument("--seeds", type=int, default=0,
                     help="also run each last turn from this many disturbed starts")
+    ap.add_argument("--write", action="store_true",
+                    help="write the README's sentences (every part, --seeds 3)")
     args = ap.parse_args()
+    if args.write and (args.part != "all" or args.seeds != 3
+                       or args.figures != ["cube", "crystal"]):
+        ap.error("--write measures every part of the cube and the crystal with --seeds 3")
+    counts = {}
     if args.part in ("count", "all"):
         print("| figure | stackable | buildable | Z on one end | of those, buildable "
               "| share |")
         print("|---|---:|---:|---:|---:|---:|")
         for name in args.figures:
-            c = count(name)
+            c = counts[name] = count(name)
             share = 100 * c["buildable"] / c["stackable"]
             print(f"| {name} | {c['stackable']:,} | {c['buildable']:,} | {c['z_on_end']:,} "
                   f"| {c['two_deep']:,} | {share:.1f} % |", flush=True)
         print()
     if args.part in ("physics", "all"):
-        print("Z's last turn onto one end, gripped two cubes deep (TCP on the one at the tips;")
-        print("lever in units about the two cubes the long pads hold, or the one today's hold)")
-        print("| from | code | to | lever | fingers, width, pads | slip: lift | turn | carry "
-              "| at its place | problems |")
-        print("|---|---|---|---|---|---|---|---|---|---|")
-        for pose, code in z_cases():
-            for hand in HANDS:
-                z = z_turn(pose, code, hand)
-                print(f"| {pose} | {code} | {z['final']} | {z['lever']:.2f} | {hand} "
-                      f"| {_mm_deg(z['lift'])} | {_mm_deg(z['turn'])} | {_mm_deg(z['carry'])} "
-                      f"| {z['place_mm']:.2f} mm {z['place_deg']:.2f}° "
-                      f"| {'; '.join(z['problems']) or '-'} |", flush=True)
-        print()
-        print("A lone cube, the same measure (Table 1 codes from orientation 1)")
-        for code in ("XZ0", "XZ2"):
-            for hand in HANDS:
-                c = cube_turn(code, hand)
-                print(f"| cube | {code} | | | {hand} "
-                      f"| {_mm_deg(c['lift'])} | {_mm_deg(c['turn'])} | | | |", flush=True)
-        print()
-        for hand in TRUE_HANDS:
-            rows = table1_codes(hand)
-            print(f"Table 1's codes with fingers {hand}: {sum(r['ok'] for r in rows)} of "
-                  f"{len(rows)} right (largest error {max(r['deg'] for r in rows):.4f} deg, "
-                  f"{max(r['mm'] for r in rows):.2f} mm)", flush=True)
-            for r in rows:
-                if r["ok"] and not args.verbose:
-                    continue
-                print(f"  {r['code']} from {r['from']:2d}: predicted {r['predicted']:2d}, "
-                      f"measured {r['measured']:2d}, {r['deg']:.2f} deg, {r['mm']:.2f} mm"
-                      f"{'' if r['ok'] else '  WRONG ' + '; '.join(r['problems'])}",
-                      flush=True)
-    if args.seeds:
-        _perturbed(args.seeds)
+        turns, cubes, table1 = _physics(args.verbose)
+    perturbed = _perturbed(args.seeds) if args.seeds else {}
+    if args.part in ("physics", "all"):
+        fixture = fixture_run()
+    if args.write:
+        for part, text in study_texts(counts, turns, cubes, table1, perturbed,
+                                      args.seeds, fixture).items():
+            write_block(ROOT / "README.md", f"benchmarks/bench_z_on_end.py:{part}", text)
 
 
-def _perturbed(seeds: int) -> None:
+def _physics(verbose: bool) -> tuple[dict, dict, dict]:
+    """Z's last turns and a lone cube's codes with every set of fingers, and Table 1's
+    codes with the true ones; printed as they come."""
+    print("Z's last turn onto one end, gripped two cubes deep (TCP on the one at the tips;")
+    print("lever in units about the two cubes the long pads hold, or the one today's hold)")
+    print("| from | code | to | lever | fingers, width, pads | slip: lift | turn | carry "
+          "| at its place | problems |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    turns = {hand: [] for hand in HANDS}
+    for pose, code in z_cases():
+        for hand in HANDS:
+            z = z_turn(pose, code, hand)
+            turns[hand].append(z)
+            print(f"| {pose} | {code} | {z['final']} | {z['lever']:.2f} | {hand} "
+                  f"| {_mm_deg(z['lift'])} | {_mm_deg(z['turn'])} | {_mm_deg(z['carry'])} "
+                  f"| {z['place_mm']:.2f} mm {z['place_deg']:.2f}° "
+                  f"| {'; '.join(z['problems']) or '-'} |", flush=True)
+    print()
+    print("A lone cube, the same measure (Table 1 codes from orientation 1)")
+    cubes = {hand: [] for hand in HANDS}
+    for code in ("XZ0", "XZ2"):
+        for hand in HANDS:
+            c = cube_turn(code, hand)
+            cubes[hand].append(c)
+            print(f"| cube | {code} | | | {hand} "
+                  f"| {_mm_deg(c['lift'])} | {_mm_deg(c['turn'])} | | | |", flush=True)
+    print()
+    table1 = {}
+    for hand in TRUE_HANDS:
+        rows = table1[hand] = table1_codes(hand)
+        print(f"Table 1's codes with fingers {hand}: {sum(r['ok'] for r in rows)} of "
+              f"{len(rows)} right (largest error {max(r['deg'] for r in rows):.4f} deg, "
+              f"{max(r['mm'] for r in rows):.2f} mm)", flush=True)
+        for r in rows:
+            if r["ok"] and not verbose:
+                continue
+            print(f"  {r['code']} from {r['from']:2d}: predicted {r['predicted']:2d}, "
+                  f"measured {r['measured']:2d}, {r['deg']:.2f} deg, {r['mm']:.2f} mm"
+                  f"{'' if r['ok'] else '  WRONG ' + '; '.join(r['problems'])}",
+                  flush=True)
+    return turns, cubes, table1
+
+
+def _perturbed(seeds: int) -> dict:
     print()
     print(f"Z's last turns from starts disturbed by up to 2 mm, 3 deg ({seeds} seeds each):")
     print("| fingers | runs | with a problem | slip after the carry | at its place, worst |")
     print("|---|---:|---:|---|---|")
+    out = {}
     for hand in HANDS:
-        runs = [z_turn(pose, code, hand, seed) for pose, code in z_cases()
-                for seed in range(seeds)]
+        runs = out[hand] = [z_turn(pose, code, hand, seed) for pose, code in z_cases()
+                            for seed in range(seeds)]
         print(f"| {hand} | {len(runs)} | {sum(bool(z['problems']) for z in runs)} "
               f"| {min(z['carry'][0] for z in runs):.2f}-{max(z['carry'][0] for z in runs):.2f}"
               f" mm | {max(z['place_mm'] for z in runs):.2f} mm "
               f"{max(z['place_deg'] for z in runs):.2f}° |", flush=True)
+    return out
 
 
 if __name__ == "__main__":
