@@ -146,6 +146,14 @@ HANDS = {"70 / 15 / 38 mm": (TOOLBOX_FINGER, TOOLBOX_WIDTH, PAD_MM, kinematics.D
          "60 / 14 / 17 mm": (60.0, 14.0, 17.0, kinematics.D5)}
 TRUE_HANDS = ("70 / 15 / 38 mm", "same, tips at 143.1")
 TRUE, TODAY, CUT = "70 / 15 / 38 mm", "60 / 14 / 18 mm (today)", "60 / 14 / 17 mm"
+#: The README blocks ``--write`` writes, by the part of the study each says.
+BLOCKS = {"table1": "benchmarks/bench_z_on_end.py:table1",
+          "turns": "benchmarks/bench_z_on_end.py:turns",
+          "cube": "benchmarks/bench_z_on_end.py:cube",
+          "perturbed": "benchmarks/bench_z_on_end.py:perturbed",
+          "other-fingers": "benchmarks/bench_z_on_end.py:other-fingers",
+          "fixture": "benchmarks/bench_z_on_end.py:fixture",
+          "count": "benchmarks/bench_z_on_end.py:count"}
 
 
 def run(program, scene: Scene, hand: str, timestep: float = model.TIMESTEP) -> RunResult:
@@ -442,7 +450,7 @@ def main() -> None:
     if args.write:
         for part, text in study_texts(counts, turns, cubes, table1, perturbed,
                                       args.seeds, fixture).items():
-            write_block(ROOT / "README.md", f"benchmarks/bench_z_on_end.py:{part}", text)
+            write_block(ROOT / "README.md", BLOCKS[part], text)
 
 
 def _physics(verbose: bool) -> tuple[dict, dict, dict]:
