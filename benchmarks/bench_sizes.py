@@ -98,7 +98,7 @@ def report_text(m: dict) -> str:
             f"{m['report_without_replay_mb']:.2f} MB without its replay); the cube planned "
             f"and simulated in {m['run_wall_s']:.0f} s wall, the report written in "
             f"{m['report_wall_s']:.0f} s; in headless Chromium with software WebGL the "
-            f"page's load event came after {min(m['load_s']):.0f}–{max(m['load_s']):.0f} s "
+            f"page's load event came after {min(m['load_s']):.1f}–{max(m['load_s']):.1f} s "
             f"({len(m['load_s'])} rounds; {m['when']})")
 
 
