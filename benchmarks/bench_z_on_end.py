@@ -40,8 +40,8 @@ its own; that rule is now the planner's (:func:`two_layer_grips`).
 Table 1's codes run at the model's 1 ms step, as :func:`somabot.sim.rotate.perform` runs
 them; Z's last turns and the lone cube's codes at the assembly's 0.5 ms
 (:data:`somabot.pipeline.execute.ASSEMBLY_TIMESTEP`), as the pipeline runs a last turn.
-``--write`` (with ``--seeds 3``, every part, the cube and the crystal) writes the
-README's sentences of the study (:mod:`docs_blocks`).
+``--write`` writes the README's sentences of the parts run (:mod:`docs_blocks`): the
+count of the cube and the crystal, the physics with ``--seeds 3``.
 """
 
 from __future__ import annotations
@@ -373,16 +373,26 @@ def _span(values, digits: int = 2) -> str:
     return f"{min(values):.{digits}f}–{max(values):.{digits}f}"
 
 
-def study_texts(counts: dict, turns: dict, cubes: dict, table1: dict, perturbed: dict,
-                seeds: int, fixture: dict) -> dict[str, str]:
-    """The README's sentences of the study, by block part."""
+def count_text(counts: dict) -> str:
+    """The README's sentence on the solutions with Z on one end that are buildable."""
+    cube, crystal = counts["cube"], counts["crystal"]
+    return (f"{cube['two_deep']:,} of the cube's {cube['z_on_end']:,} stackable solutions "
+            f"with Z on one end are buildable, which makes "
+            f"**{100 * cube['buildable'] / cube['stackable']:.1f} %** of all its stackable "
+            f"ones ({cube['buildable']:,} of {cube['stackable']:,}); the crystal's "
+            f"{crystal['two_deep']:,} of {crystal['z_on_end']:,}, "
+            f"{100 * crystal['buildable'] / crystal['stackable']:.1f} % of all")
+
+
+def physics_texts(turns: dict, cubes: dict, table1: dict, perturbed: dict, seeds: int,
+                  fixture: dict) -> dict[str, str]:
+    """The README's sentences of the study's runs in MuJoCo, by block part."""
     def clean(runs):
         return [r for r in runs if not r["problems"]]
     t1, tips = table1[TRUE], table1["same, tips at 143.1"]
     z = turns[TRUE]
     poses = sorted({r["pose"] for r in z})
     z_codes = sorted({r["code"] for r in z}, key=LAST_TURN_CODES.index)
-    cube, crystal = counts["cube"], counts["crystal"]
     return {
         "table1": (f"every Table 1 code from every orientation still comes out right in "
                    f"MuJoCo ({sum(r['ok'] for r in t1)} of {len(t1)}; at most "
@@ -410,11 +420,6 @@ def study_texts(counts: dict, turns: dict, cubes: dict, table1: dict, perturbed:
                     + f"{max(p['position_error_mm'] for p in fixture['pieces'].values()):.2f} "
                     f"mm and {max(p['angle_error_deg'] for p in fixture['pieces'].values()):.2f}° "
                     f"(Z {fixture['pieces']['Z']['position_error_mm']:.2f} mm)"),
-        "count": (f"{cube['two_deep']:,} of the cube's {cube['z_on_end']:,} such solutions "
-                  f"are buildable: **{100 * cube['buildable'] / cube['stackable']:.1f} %** "
-                  f"({cube['buildable']:,} of {cube['stackable']:,}); the crystal "
-                  f"{100 * crystal['buildable'] / crystal['stackable']:.1f} % "
-                  f"({crystal['two_deep']:,} of its {crystal['z_on_end']:,})"),
     }
 
 
@@ -426,11 +431,12 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=0,
                     help="also run each last turn from this many disturbed starts")
     ap.add_argument("--write", action="store_true",
-                    help="write the README's sentences (every part, --seeds 3)")
+                    help="write the README's sentences of the parts run (the cube and the "
+                    "crystal; physics with --seeds 3)")
     args = ap.parse_args()
-    if args.write and (args.part != "all" or args.seeds != 3
-                       or args.figures != ["cube", "crystal"]):
-        ap.error("--write measures every part of the cube and the crystal with --seeds 3")
+    if args.write and (args.figures != ["cube", "crystal"]
+                       or (args.part != "count" and args.seeds != 3)):
+        ap.error("--write counts the cube and the crystal, and runs the physics with --seeds 3")
     counts = {}
     if args.part in ("count", "all"):
         print("| figure | stackable | buildable | Z on one end | of those, buildable "
@@ -447,9 +453,11 @@ def main() -> None:
     perturbed = _perturbed(args.seeds) if args.seeds else {}
     if args.part in ("physics", "all"):
         fixture = fixture_run()
-    if args.write:
-        for part, text in study_texts(counts, turns, cubes, table1, perturbed,
-                                      args.seeds, fixture).items():
+    if args.write and counts:
+        write_block(ROOT / "README.md", BLOCKS["count"], count_text(counts))
+    if args.write and args.part in ("physics", "all"):
+        for part, text in physics_texts(turns, cubes, table1, perturbed, args.seeds,
+                                        fixture).items():
             write_block(ROOT / "README.md", BLOCKS[part], text)
 
 
