@@ -70,9 +70,15 @@ def suite_text(counts: dict, minutes: float, rows: list) -> str:
             f"{waited[0]:.0f} s of CPU")
 
 
-def fast_text(counts: dict, seconds: float) -> str:
-    everything = counts.get("passed", 0) + counts.get("skipped", 0) + counts.get(
-        "deselected", 0)
+def collected() -> int:
+    """How many tests the whole suite has (pytest's collection alone; under xdist a run's
+    summary does not count the deselected ones)."""
+    out = subprocess.run([sys.executable, "-m", "pytest", "--co", "-q"], cwd=ROOT,
+                         capture_output=True, text=True).stdout
+    return int(re.findall(r"(\d+) tests? collected", out)[-1])
+
+
+def fast_text(counts: dict, seconds: float, everything: int) -> str:
     return (f"{counts.get('passed', 0):,} of the {everything:,} tests in {seconds:.0f} s on "
             f"two cores ({stamp()})")
 
@@ -102,7 +108,8 @@ def main() -> int:
         print(f"  {name:28s} {cpu:8.0f} CPU-s")
     for cpu, wall, nodeid in sorted(rows, key=lambda r: r[0] - r[1])[:5]:
         print(f"  waited: {wall:6.0f} s wall, {cpu:6.0f} s CPU  {nodeid}")
-    text = fast_text(counts, seconds) if args.fast else suite_text(counts, seconds / 60, rows)
+    text = (fast_text(counts, seconds, collected()) if args.fast
+            else suite_text(counts, seconds / 60, rows))
     print(text)
     if args.write:
         if proc.returncode != 0:
