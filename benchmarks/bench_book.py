@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from docs_blocks import ROOT, stamp, write_block
+from docs_blocks import ROOT, span, stamp, write_block
 
 #: The blocks this benchmark writes (the same name in README.md and book/README.md).
 BLOCK = "benchmarks/bench_book.py"
@@ -55,16 +55,10 @@ def build_once(command: list[str]) -> tuple[float, float]:
     return wall, cpu
 
 
-def _span(values: list[float]) -> str:
-    """``12`` or ``12–15``: the least and the most of some seconds."""
-    lo, hi = min(values), max(values)
-    return f"{lo:.0f}" if round(lo) == round(hi) else f"{lo:.0f}–{hi:.0f}"
-
-
 def summary(builds: list[tuple[float, float]]) -> str:
     n = len(builds)
-    return (f"a clean build {_span([w for w, _ in builds])} s wall, "
-            f"{_span([c for _, c in builds])} s of CPU ({n} build{'s' if n > 1 else ''}, every "
+    return (f"a clean build {span([w for w, _ in builds], 0)} s wall, "
+            f"{span([c for _, c in builds], 0)} s of CPU ({n} build{'s' if n > 1 else ''}, every "
             f"page executed, the cube's assembly simulated; {stamp()})")
 
 

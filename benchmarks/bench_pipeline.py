@@ -29,7 +29,7 @@ import statistics
 import subprocess
 import sys
 
-from docs_blocks import ROOT, stamp, write_block
+from docs_blocks import ROOT, span, stamp, write_block
 
 #: The README blocks this benchmark writes: the cube's times, and every figure's planning.
 BLOCK = "benchmarks/bench_pipeline.py"
@@ -132,7 +132,7 @@ def _step_cost(repeat: int, write: bool) -> None:
               f"({model['released_mm']:.2f} mm): {ratios[-1]:.2f}x", flush=True)
     text = (f"{statistics.median(ratios):.2f} times the CPU of the cube planned and simulated "
             f"at the 1 ms step (whole processes side by side, median of {repeat} pairs, "
-            f"{min(ratios):.2f}–{max(ratios):.2f}; {stamp()})")
+            f"{span(ratios)}; {stamp()})")
     print(text)
     if write:
         for doc in ("README.md", "docs/robot.md"):

@@ -24,7 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from docs_blocks import ROOT, stamp, write_block
+from docs_blocks import ROOT, span, stamp, write_block
 
 sys.path.insert(0, str(ROOT / "tests" / "book"))
 
@@ -53,10 +53,13 @@ def measure() -> dict:
     html = report_html(run)
     written = time.perf_counter() - began
     code = perform(1, "XZ1")
+    from meshcat.servers.zmqserver import VIEWER_ROOT  # every page embeds this script
+
+    viewer = Path(VIEWER_ROOT, "main.min.js").stat().st_size / 1e6
     return {"robot_s": run.result.sim_seconds, "replay_mb": replay, "fps": REPLAY_FPS,
             "report_mb": _mb(html), "html": html,
             "report_without_replay_mb": _mb(report_html(run, replay=False)),
-            "code_s": code.run.sim_seconds,
+            "code_s": code.run.sim_seconds, "viewer_mb": viewer,
             "code_mb": _mb(scene3d.static_html(code.run, fps=REPLAY_FPS)),
             "run_wall_s": ran, "report_wall_s": written,
             "when": stamp()}
@@ -90,7 +93,8 @@ def replay_text(m: dict) -> str:
             f"({m['robot_s']:.0f} s of robot time) at {fps} keyframes a second: "
             f"**{r[fps]:.2f} MB** (goal: 3 MB or less); at 8 a second {r[8]:.2f} MB, at 4 (the "
             f"book's) {r[4]:.2f} MB; one rotation code ({m['code_s']:.0f} s) "
-            f"{m['code_mb']:.2f} MB")
+            f"{m['code_mb']:.2f} MB ({m['viewer_mb']:.2f} MB of every page is meshcat's "
+            f"viewer script)")
 
 
 def report_text(m: dict) -> str:
@@ -98,7 +102,7 @@ def report_text(m: dict) -> str:
             f"{m['report_without_replay_mb']:.2f} MB without its replay); the cube planned "
             f"and simulated in {m['run_wall_s']:.0f} s wall, the report written in "
             f"{m['report_wall_s']:.0f} s; in headless Chromium with software WebGL the "
-            f"page's load event came after {min(m['load_s']):.1f}–{max(m['load_s']):.1f} s "
+            f"page's load event came after {span(m['load_s'], 1)} s "
             f"({len(m['load_s'])} rounds; {m['when']})")
 
 

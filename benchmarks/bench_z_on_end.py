@@ -51,7 +51,7 @@ import time
 
 import mujoco
 import numpy as np
-from docs_blocks import ROOT, write_block
+from docs_blocks import ROOT, span, write_block
 
 from somabot import workcell
 from somabot.assembly.figures import builtin_figure, load_figure
@@ -369,10 +369,6 @@ def _mm_deg(v) -> str:
     return f"{v[0]:.2f} mm {v[1]:.2f}°"
 
 
-def _span(values, digits: int = 2) -> str:
-    return f"{min(values):.{digits}f}–{max(values):.{digits}f}"
-
-
 def count_text(counts: dict) -> str:
     """The README's sentence on the solutions with Z on one end that are buildable."""
     cube, crystal = counts["cube"], counts["crystal"]
@@ -401,11 +397,11 @@ def physics_texts(turns: dict, cubes: dict, table1: dict, perturbed: dict, seeds
                    f"{sum(r['ok'] for r in tips)} of {len(tips)}"),
         "turns": (f"{len(clean(z))} of the {len(z)} ways that reach the pose ran without a "
                   f"problem ({len(poses)} stable poses × {', '.join(z_codes)}). Z ended "
-                  f"{_span([r['place_mm'] for r in z])} mm and at most "
+                  f"{span([r['place_mm'] for r in z])} mm and at most "
                   f"{max(r['place_deg'] for r in z):.2f}° from its place. In the fingers it "
-                  f"had moved {_span([r['turn'][0] for r in z])} mm by the end of the turn "
-                  f"and {_span([r['carry'][0] for r in z])} mm by the end of the carry"),
-        "cube": (f"A lone cube moves {_span([c['turn'][0] for c in cubes[TRUE]])} mm in XZ0 "
+                  f"had moved {span([r['turn'][0] for r in z])} mm by the end of the turn "
+                  f"and {span([r['carry'][0] for r in z])} mm by the end of the carry"),
+        "cube": (f"A lone cube moves {span([c['turn'][0] for c in cubes[TRUE]])} mm in XZ0 "
                  f"and XZ2 by the same measure"),
         "perturbed": (f"From starts disturbed by up to 2 mm and 3°, {seeds} seeds each, "
                       f"{len(clean(perturbed[TRUE]))} of the {len(perturbed[TRUE])} runs "
@@ -413,9 +409,9 @@ def physics_texts(turns: dict, cubes: dict, table1: dict, perturbed: dict, seeds
                       f"{max(r['place_mm'] for r in perturbed[TRUE]):.2f} mm, "
                       f"{max(r['place_deg'] for r in perturbed[TRUE]):.2f}°)"),
         "other-fingers": (f"The same programs in this model put Z "
-                          f"{_span([r['place_mm'] for r in turns[TODAY]])} mm from its place, "
+                          f"{span([r['place_mm'] for r in turns[TODAY]])} mm from its place, "
                           f"and with pads cut to 17 mm, so that they touch only the cube at "
-                          f"the tips, {_span([r['place_mm'] for r in turns[CUT]])} mm"),
+                          f"the tips, {span([r['place_mm'] for r in turns[CUT]])} mm"),
         "fixture": (("every piece within " if fixture["success"] else "NOT assembled, worst ")
                     + f"{max(p['position_error_mm'] for p in fixture['pieces'].values()):.2f} "
                     f"mm and {max(p['angle_error_deg'] for p in fixture['pieces'].values()):.2f}° "

@@ -109,6 +109,12 @@ def stamp() -> str:
     return f"load {os.getloadavg()[0]:.1f}, {datetime.date.today().isoformat()}"
 
 
+def span(values, digits: int = 2) -> str:
+    """``0.53–1.35``, or ``0.53`` when the least and the most agree to ``digits``."""
+    lo, hi = f"{min(values):.{digits}f}", f"{max(values):.{digits}f}"
+    return lo if lo == hi else f"{lo}–{hi}"
+
+
 def markdown_table(header: list[str], align: str, rows: list[list[str]]) -> str:
     """A Markdown table; ``align`` has one letter per column: ``l`` left, ``r`` right."""
     rule = "|" + "|".join("---:" if a == "r" else "---" for a in align) + "|"
